@@ -7,7 +7,7 @@ defaults:
   - variant: none
 
 oracle:
-  resolutions: [501, 1001, 2001]
+  resolutions: null   # null: the task's default grids (see train.yaml)
   cache_dir: outputs/.cache/oracle
 
 hydra:

@@ -23,7 +23,9 @@ train:
   eval_every: 5
   eval_rollouts: 1   # averaged rollouts per evaluation (the noise experiment uses more)
 oracle:
-  resolutions: [501, 1001, 2001]   # grid points on the longest side; finest two are compared
+  # grid points on the longest side, coarse to fine (the finest two are compared);
+  # null: the task's default (2-D: 501, 1001, 2001; arm3: 161, 241, 321)
+  resolutions: null
   cache_dir: outputs/.cache/oracle  # relative to the directory graphrl was started from
 snapshots:            # save the graph during training (Fig. 2): at these training times,
   times: []           # and when the greedy policy first reaches the goal

@@ -32,6 +32,7 @@ _cs = ConfigStore.instance()
 _cs.store(name="train_schema", node=schema.TrainConfig)
 _cs.store(name="oracle_schema", node=schema.OracleRunConfig)
 _cs.store(group="task", name="puddle_schema", node=schema.PuddleTaskConfig)
+_cs.store(group="task", name="arm_schema", node=schema.ArmTaskConfig)
 _cs.store(group="agent", name="graph_schema", node=schema.GraphAgentConfig)
 _cs.store(group="agent", name="ps_schema", node=schema.PSAgentConfig)
 _cs.store(group="agent", name="uniform_schema", node=schema.UniformAgentConfig)
@@ -74,7 +75,8 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
     cache = Path(cfg.oracle.cache_dir)
     if not cache.is_absolute():
         cache = _origin() / cache
-    return oracle_lib.cached(task, task_spec(cfg), cache, tuple(cfg.oracle.resolutions))
+    resolutions = cfg.oracle.resolutions or task.oracle_resolutions
+    return oracle_lib.cached(task, task_spec(cfg), cache, tuple(resolutions))
 
 
 def check_config(cfg: DictConfig) -> None:

@@ -11,7 +11,10 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from graphrl.oracle_fmm import oracle_return
+from graphrl.oracle_path import descend, refine, resample
 from graphrl.results import write_json
 from graphrl.tasks.base import ConfigError
 from graphrl.tasks.registry import Task
@@ -25,14 +28,44 @@ def task_key(spec: Mapping[str, Any], resolutions: Sequence[int]) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[float, int]:
+    """Return of the finest grid's path after refinement, executed in the hidden world.
+
+    Only for tasks with obstacles, where fast marching converges at first order (see
+    `graphrl.oracle_path`). The path is replayed segment by segment at full speed; a replay
+    that ends in contact or outside the goal does not count (-inf).
+    """
+    prior = task.prior
+    w = np.vstack([prior.start, descend(T, axes, prior.start)])
+    rng = np.random.default_rng(0)  # the oracle is a fixed function of the task
+    for spacing in (0.05, 0.025):
+        try:
+            w, _ = refine(resample(w, spacing), task.cost_rate, task.blocked, prior.in_goal,
+                          prior.lo, prior.hi, prior.v_max, rng, resolution=0.001,
+                          step=spacing / 2)
+        except ValueError:  # a resampled segment grazes an obstacle: keep the last path
+            continue
+    world = task.make_world(rng)
+    reward = 0.0
+    for a, b in zip(w[:-1], w[1:], strict=True):
+        length = float(np.linalg.norm(b - a))
+        # the oracle may drive the hidden world directly: full speed along the segment
+        reward += world._hold((b - a) * (prior.v_max / length), length / prior.v_max)
+        if not np.allclose(world.state, b, atol=1e-9):
+            return float("-inf"), len(w)
+    return (reward if bool(prior.in_goal(world.state)) else float("-inf")), len(w)
+
+
 def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
     prior = task.prior
+    finest: dict[str, Any] = {}
     try:
         sol = oracle_return(task.cost_rate, prior.goal.signed_distance, prior.lo, prior.hi,
-                            prior.start, tuple(resolutions), blocked=task.blocked)
+                            prior.start, tuple(resolutions), blocked=task.blocked,
+                            on_finest=lambda T, axes: finest.update(T=T, axes=axes))
     except ValueError as err:
         raise ConfigError(f"oracle: {err}") from None
-    return {
+    result = {
         "task": task.name,
         "optimal_return": sol.optimal_return,
         "grid_size": list(sol.grid_shape),
@@ -41,7 +74,14 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
         "returns": list(sol.returns),
         "grid_shapes": [list(s) for s in sol.grid_shapes],
         "resolutions": list(resolutions),
+        "fmm_return": sol.optimal_return,
     }
+    if task.blocked is not None and finest:
+        path_return, n_waypoints = refined_return(task, finest["T"], finest["axes"])
+        # an executed path's return is achievable, so the better of the two is the reference
+        result |= {"refined_return": path_return, "refined_waypoints": n_waypoints,
+                   "optimal_return": max(sol.optimal_return, path_return)}
+    return result
 
 
 def cached(task: Task, spec: Mapping[str, Any], cache_dir: Path,

@@ -82,11 +82,18 @@ def grid_shape_for_resolution(
     return tuple(int(max(c, 1)) + 1 for c in cells)
 
 
+CHUNK = 1 << 20  # points per call: bounds the temporaries of fine 3-D grids
+
+
 def _eval_points(fn: PointFn, points: np.ndarray, name: str, dtype=float) -> np.ndarray:
-    out = np.asarray(fn(points), dtype=dtype).reshape(-1)
-    if out.shape != (points.shape[0],):
-        raise ValueError(f"{name} must return shape ({points.shape[0]},), got {out.shape}")
-    return out
+    parts = []
+    for i in range(0, points.shape[0], CHUNK):
+        chunk = points[i:i + CHUNK]
+        out = np.asarray(fn(chunk), dtype=dtype).reshape(-1)
+        if out.shape != (chunk.shape[0],):
+            raise ValueError(f"{name} must return shape ({chunk.shape[0]},), got {out.shape}")
+        parts.append(out)
+    return np.concatenate(parts)
 
 
 def solve_time_to_goal(
@@ -205,12 +212,14 @@ def oracle_return(
     start: Sequence[float],
     resolutions: Sequence[int],
     blocked: PointFn | None = None,
+    on_finest: Callable[[np.ndarray, list[np.ndarray]], None] | None = None,
 ) -> OracleSolution:
     """Optimal return ``-T(start)`` with a grid-refinement check.
 
     ``resolutions`` are node counts along the longest box side, strictly increasing (coarse to
     fine); see :func:`grid_shape_for_resolution`. ``refinement_difference`` compares the two
-    finest grids (``nan`` if only one resolution is given). A start inside the goal
+    finest grids (``nan`` if only one resolution is given). ``on_finest(T, axes)`` is called
+    with the finest grid's solution. A start inside the goal
     (``goal_signed_distance(start) <= 0``) has return 0 and no grid is solved. Raises
     ``ValueError`` if the start is outside the box, blocked or unreachable, or if the goal is
     not on the grid.
@@ -243,6 +252,8 @@ def oracle_return(
             times.append(interpolate(T, axes, x0))
         except ValueError as exc:
             raise ValueError(f"start {tuple(x0)} unreachable on grid {shp}: {exc}") from exc
+    if on_finest is not None:
+        on_finest(T, axes)  # e.g. to follow the finest solution down to the goal
     t_fine = times[-1]
     if len(times) < 2:
         diff = float("nan")

@@ -41,6 +41,37 @@ class PuddleTaskConfig:
 
 
 @dataclass
+class RectangleConfig:
+    lo: list[float] = MISSING
+    hi: list[float] = MISSING
+
+
+@dataclass
+class TipGoalConfig:
+    center: list[float] = MISSING
+    radius: float = MISSING
+
+
+@dataclass
+class ArmTaskConfig:
+    """The planar 3-link arm (tasks.md, `arm3`); every constant of the spec is a key."""
+
+    start: list[float] = MISSING
+    goal: TipGoalConfig = field(default_factory=TipGoalConfig)
+    obstacles: list[RectangleConfig] = field(default_factory=list)
+    link_lengths: list[float] = field(default_factory=lambda: [0.5, 0.5, 0.2])
+    link_masses: list[float] = field(default_factory=lambda: [0.2, 0.1, 0.05])
+    body_mass: float = 1.0
+    joint_lo: list[float] = field(default_factory=lambda: [-3.141592653589793, -2.5, -2.5])
+    joint_hi: list[float] = field(default_factory=lambda: [3.141592653589793, 2.5, 2.5])
+    neutral: list[float] = field(default_factory=lambda: [0.2, 0.1])
+    support: list[float] = field(default_factory=lambda: [0.3, 0.15])
+    stability_weight: float = 10.0
+    v_max: float = 1.0
+    max_episode_time: float = 30.0
+
+
+@dataclass
 class ScheduleConfig:
     start: float = MISSING
     end: float = MISSING
@@ -133,7 +164,8 @@ class BudgetConfig:
 
 @dataclass
 class OracleConfig:
-    resolutions: list[int] = field(default_factory=lambda: [501, 1001, 2001])
+    # grid points on the longest side, coarse to fine; None: the task's own default
+    resolutions: Optional[list[int]] = None
     cache_dir: str = "outputs/.cache/oracle"
 
 

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from graphrl.tasks.arm import ArmBody, ArmWorld, Rectangles, TipDisk, collides, stability_cost_rate
 from graphrl.tasks.base import (
     ConfigError,
     EnvironmentInterface,
@@ -29,6 +30,8 @@ class Task:
     make_world: Callable[[np.random.Generator], HiddenEnvironment]
     cost_rate: Callable[[np.ndarray], np.ndarray]  # hidden: for the oracle only
     blocked: Callable[[np.ndarray], np.ndarray] | None = None  # hidden: for the oracle only
+    # the oracle's grids (points on the longest side), unless the config names its own
+    oracle_resolutions: tuple[int, ...] = (501, 1001, 2001)
 
     def environment(self, rng: np.random.Generator) -> EnvironmentInterface:
         return EnvironmentInterface(self.make_world(rng))
@@ -88,6 +91,16 @@ def build_controller(spec: Mapping[str, Any], v_max: float) -> StraightLineContr
         timeout_extra=_positive(spec.get("timeout_extra", 0.05), "controller.timeout_extra", True))
 
 
+def _optimistic(distance: Callable[[np.ndarray], np.ndarray], v_max: float,
+                known_goal: bool) -> Callable[[np.ndarray], np.ndarray]:
+    """V̂(x) = -distance to the goal / v_max, or V̂ ≡ 0 when the goal is unknown."""
+    def optimistic_value(x: np.ndarray) -> np.ndarray:
+        if not known_goal:
+            return np.zeros(np.shape(x)[:-1])
+        return -distance(x) / v_max
+    return optimistic_value
+
+
 def build_puddle(spec: Mapping[str, Any], controller: Mapping[str, Any],
                  variant: Mapping[str, Any] | None = None) -> Task:
     variant = variant or {}
@@ -111,15 +124,10 @@ def build_puddle(spec: Mapping[str, Any], controller: Mapping[str, Any],
     puddles_t = tuple(puddles)
     noise = _positive(variant.get("velocity_noise", 0.0), "variant.velocity_noise", True)
     known_goal = bool(variant.get("known_goal", True))
-
-    def optimistic_value(x: np.ndarray) -> np.ndarray:
-        if not known_goal:
-            return np.zeros(np.shape(x)[:-1])
-        return -goal.distance(x) / v_max
-
     prior = Prior(lo=lo, hi=hi, start=start, goal=goal, v_max=v_max,
                   controller=build_controller(controller, v_max),
-                  optimistic_value=optimistic_value, goal_known=known_goal)
+                  optimistic_value=_optimistic(goal.distance, v_max, known_goal),
+                  goal_known=known_goal)
 
     def make_world(rng: np.random.Generator) -> PuddleWorld:
         return PuddleWorld(start=start, rng=rng, velocity_noise=noise, lo=lo, hi=hi,
@@ -132,14 +140,80 @@ def build_puddle(spec: Mapping[str, Any], controller: Mapping[str, Any],
         cost_rate=lambda pts: puddle_cost_rate(pts, puddles_t, penalty, combine))
 
 
-BUILDERS = {"puddle": build_puddle}
+def build_arm(spec: Mapping[str, Any], controller: Mapping[str, Any],
+              variant: Mapping[str, Any] | None = None) -> Task:
+    variant = variant or {}
+    lengths = _vector(spec["link_lengths"], "task.link_lengths", 3)
+    masses = _vector(spec["link_masses"], "task.link_masses", 3)
+    if np.any(lengths <= 0) or np.any(masses < 0):
+        raise ConfigError(f"task.link_lengths={lengths.tolist()} must be > 0 and "
+                          f"task.link_masses={masses.tolist()} >= 0")
+    body = ArmBody(tuple(lengths), tuple(masses), _positive(spec["body_mass"], "task.body_mass"))
+    lo = _vector(spec["joint_lo"], "task.joint_lo", 3)
+    hi = _vector(spec["joint_hi"], "task.joint_hi", 3)
+    if np.any(lo >= hi) or lo[0] < -np.pi - 1e-9 or hi[0] > np.pi + 1e-9:
+        raise ConfigError(f"task.joint_lo={lo.tolist()} must be < task.joint_hi={hi.tolist()}, "
+                          "with q1 within [-pi, pi] (no wrap-around)")
+    neutral = _vector(spec["neutral"], "task.neutral", 2)
+    support = _vector(spec["support"], "task.support", 2)
+    if np.any(neutral <= 0) or np.any(support <= neutral):
+        raise ConfigError(f"task.support={support.tolist()} must exceed "
+                          f"task.neutral={neutral.tolist()} > 0 on both axes")
+    weight = _positive(spec["stability_weight"], "task.stability_weight", allow_zero=True)
+    v_max = _positive(spec["v_max"], "task.v_max")
+    rects = [(_vector(r["lo"], f"task.obstacles[{i}].lo", 2),
+              _vector(r["hi"], f"task.obstacles[{i}].hi", 2))
+             for i, r in enumerate(spec.get("obstacles") or [])]
+    for i, (a, b) in enumerate(rects):
+        if np.any(a > b):
+            raise ConfigError(f"task.obstacles[{i}]: lo={a.tolist()} must be <= hi={b.tolist()}")
+    obstacles = Rectangles(np.array([a for a, _ in rects]).reshape(-1, 2),
+                           np.array([b for _, b in rects]).reshape(-1, 2))
+    start = _vector(spec["start"], "task.start", 3)
+    if not np.all((start >= lo) & (start <= hi)):
+        raise ConfigError(f"task.start={start.tolist()} is outside the joint limits "
+                          f"[{lo.tolist()}, {hi.tolist()}]")
+    if bool(collides(start, body, obstacles.lo, obstacles.hi)):
+        raise ConfigError(f"task.start={start.tolist()} puts the arm inside an obstacle")
+    g = spec["goal"]
+    goal = TipDisk(_vector(g["center"], "task.goal.center", 2),
+                   _positive(g["radius"], "task.goal.radius"), body, lo, hi)
+    if bool(goal.contains(start)):
+        raise ConfigError(f"task.start={start.tolist()} is already inside the goal region")
+    try:
+        goal.distance(start)  # builds the inverse-kinematics sample once
+    except ValueError as err:
+        raise ConfigError(f"task.goal: {err}") from None
+    noise = _positive(variant.get("velocity_noise", 0.0), "variant.velocity_noise", True)
+    prior = Prior(lo=lo, hi=hi, start=start, goal=goal, v_max=v_max,
+                  controller=build_controller(controller, v_max),
+                  optimistic_value=_optimistic(goal.distance, v_max,
+                                               bool(variant.get("known_goal", True))),
+                  goal_known=bool(variant.get("known_goal", True)))
+
+    def make_world(rng: np.random.Generator) -> ArmWorld:
+        return ArmWorld(start=start, rng=rng, velocity_noise=noise, lo=lo, hi=hi, body=body,
+                        obstacles=obstacles, neutral=neutral, support=support, weight=weight)
+
+    return Task(
+        name=str(spec.get("name", "arm3")), prior=prior,
+        max_episode_time=_positive(spec["max_episode_time"], "task.max_episode_time"),
+        make_world=make_world,
+        cost_rate=lambda q: stability_cost_rate(q, body, neutral, support, weight),
+        blocked=lambda q: collides(q, body, obstacles.lo, obstacles.hi),
+        # 3-D grids: README (arm3) gives the refinement these reach
+        oracle_resolutions=(161, 241, 321))
+
+
+BUILDERS = {"puddle": build_puddle, "arm3": build_arm}
 
 
 def build_task(spec: Mapping[str, Any], controller: Mapping[str, Any],
                variant: Mapping[str, Any] | None = None) -> Task:
-    # a task config is recognised by its keys (the puddle family has `puddles`), so a user's
-    # own layout file needs no extra marker
-    kind = spec.get("kind") or ("puddle" if "puddles" in spec else spec.get("name"))
+    # a task config is recognised by its keys (the puddle family has `puddles`, the arm has
+    # `obstacles`), so a user's own layout file needs no extra marker
+    kind = spec.get("kind") or ("puddle" if "puddles" in spec
+                                else "arm3" if "obstacles" in spec else spec.get("name"))
     if kind not in BUILDERS:
         raise ConfigError(f"task.kind={kind!r} is not one of: {', '.join(BUILDERS)}")
     return BUILDERS[kind](spec, controller, variant)
