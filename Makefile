@@ -52,6 +52,13 @@ figures: install
 		&& touch $(EXP)/fig3b/.complete)
 	$(BIN)/graphrl plot $(EXP)/fig3b --out outputs/figures --name fig3b \
 		--title "Puddle world: noise and unknown goal, 10 seeds (Fig. 3b)"
+	test -f $(EXP)/fig5/.complete || ($(BIN)/graphrl train -m experiment=fig5 \
+		&& touch $(EXP)/fig5/.complete)
+	$(BIN)/graphrl plot $(EXP)/fig5 --out outputs/figures --name fig5 \
+		--title "3-link arm, 10 seeds (Fig. 5)"
+	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
+		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
+	$(BIN)/graphrl report outputs/figures
 
 clean:
 	rm -rf $(VENV) .pytest_cache

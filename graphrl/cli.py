@@ -189,5 +189,30 @@ def plot(
                + ", ".join(f.name for f in figures))
 
 
+@app.command()
+def report(
+    figures: Annotated[Path, typer.Argument(help="A directory `graphrl plot` wrote into.")] = Path(
+        "outputs/figures"),
+) -> None:
+    """Collect every experiment's summary table and figures into FIGURES/README.md."""
+    if not figures.is_dir():
+        fail(f"figures directory {str(figures)!r} does not exist")
+    from graphrl.results import write_text
+
+    parts = ["# Every experiment's summary\n",
+             "Written by `graphrl report` (`make figures`); each table is the final "
+             "evaluation of every run, mean over seeds with a 95 % bootstrap interval.\n"]
+    for md in sorted(figures.glob("*_summary.md")):
+        stem = md.name.removesuffix("_summary.md")
+        parts.append(f"## {stem}\n")
+        images = sorted(p.name for p in figures.glob(f"{stem}*.png"))
+        parts.extend(f"![{name}]({name})\n" for name in images)
+        parts.append(md.read_text())
+    if len(parts) == 2:
+        fail(f"no *_summary.md in {str(figures)!r}: run `graphrl plot` first")
+    write_text("\n".join(parts), figures / "README.md")
+    typer.echo(f"wrote {figures / 'README.md'}")
+
+
 if __name__ == "__main__":
     app()

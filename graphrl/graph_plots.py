@@ -92,7 +92,12 @@ def write_graph_figure(task, run_dir: Path, out: Path, name: str,
                        title: str | None = None) -> list[Path]:
     written = []
     with rc_context(STYLE):
-        fig = graph_figure(task, run_dir, title)
+        if task.prior.dim == 3:  # the arm: Fig. 4 instead of the graph over the plane
+            from graphrl.arm_plots import arm_figure
+
+            fig = arm_figure(task, run_dir, title)
+        else:
+            fig = graph_figure(task, run_dir, title)
         for ext in ("png", "pdf"):
             path = Path(out) / f"{name}.{ext}"
             save_figure(fig, path)

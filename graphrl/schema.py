@@ -99,6 +99,8 @@ class GraphAgentConfig:
     neighbour_radius: float = MISSING
     goal_bias: bool = True
     rescore_targets: bool = False
+    dead_end_radius: float = 0.05
+    dead_end_angle: float = 45.0
 
 
 @dataclass

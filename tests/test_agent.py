@@ -214,3 +214,37 @@ def test_rescore_targets_option_runs_and_changes_the_search(compose_cfg, puddle_
         check_planners(agent)
         graphs.append(agent.graph.positions.copy())
     assert graphs[0].shape != graphs[1].shape or not np.array_equal(graphs[0], graphs[1])
+
+
+def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
+    """Pressed against a hidden wall, the agent records the blocked direction: candidates
+    and untried edges from nearby nodes into that cone are dropped, others are kept."""
+    prior = puddle_task.prior
+    agent = new_agent(compose_cfg, puddle_task)
+    world = HiddenWallWorld(start=np.array([0.8, 0.5]), rng=np.random.default_rng(0))
+    env = EnvironmentInterface(world)
+    g = agent.graph
+    a = agent.insert_new_node(np.array([0.8, 0.5]), came_from=0)
+    env.reset()
+    b = agent.insert_new_node(np.array([0.9, 0.5]), came_from=a)   # behind the wall
+    c = agent.insert_new_node(np.array([0.8, 0.6]), came_from=a)   # along it
+    agent.replan()
+    tr = env.execute(prior.controller, g.positions[b])
+    assert np.linalg.norm(tr.state - g.positions[a]) <= prior.controller.delta  # stopped dead
+    here = agent.incorporate(a, Action(g.positions[b].copy(), node=b), tr)
+    assert here == a and len(agent.blocked_from) == 1
+    np.testing.assert_allclose(agent.blocked_dir[0], [1.0, 0.0])
+    # a neighbour of a (within dead_end_radius) gets an untried edge into the wall, one
+    # along it; pruning drops the first only
+    n = agent.insert_new_node(np.array([0.8, 0.52]), came_from=a)
+    into = agent.insert_new_node(np.array([0.95, 0.53]), came_from=n)
+    assert g.edge_id(n, into) is not None and g.edge_id(n, c) is not None
+    agent.prune_blocked(n)
+    assert g.edge_id(n, into) is None and g.edge_id(n, c) is not None
+    agent.replan()
+    check_planners(agent)
+    # candidates from n never point into the cone
+    for _ in range(20):
+        step = agent.sample_new_node(n) - g.positions[n]
+        cos = step[:, 0] / np.linalg.norm(step, axis=1)
+        assert np.all(cos <= np.cos(np.radians(agent.p.dead_end_angle)) + 1e-12)

@@ -3,15 +3,16 @@
 # here. Lengths in metres, angles in radians, masses in kg.
 #
 # Chosen layout: a thin bar of two obstacles above the robot, beyond the reach of the elbow,
-# with a 0.25 m gap. The start holds the arm up to the right under the bar; the goal is
-# above the bar's left part. The optimal route (oracle) rotates the arm and straightens it
-# through the gap; with the gap blocked the arm must swing around the left end of the
-# top-left obstacle, reaching up and out, which is longer and leaves the neutral zone
-# (README: both oracle numbers).
+# with a 0.25 m gap. The arm starts folded, its tip under the gap; the goal is above the
+# bar's left part. The optimal route (oracle) unfolds the arm up through the gap and bends
+# the hand over the top-left obstacle; with the gap blocked the arm must swing around the
+# left end of the top-left obstacle, which is much longer (README: both oracle numbers).
+# The straight joint-space line to the nearest goal configuration (what V̂ suggests)
+# hits the bar, so the agent has to find the passage.
 defaults:
   - arm_schema
 
-start: [0.2, 0.4, 0.1]                  # q1, q2, q3: tip at (1.07, 0.50), under the bar
+start: [0.5, 2.4, 0.9]                  # q1, q2, q3: folded, the tip at (-0.20, 0.24)
 goal: {center: [-0.37, 0.9], radius: 0.08}   # the tip's goal disk, above the top-left obstacle
 obstacles:
   - {lo: [-0.5, 0.63], hi: [-0.25, 0.7]}     # top-left obstacle

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pyarrow as pa
+from scipy.spatial import cKDTree
 
 from graphrl.agents.graph.exploration import EDGE, NODE, ExplorationQueue, local_gp
 from graphrl.agents.graph.graph import StateGraph
@@ -32,6 +33,8 @@ class GraphAgentParams:
     neighbour_radius: float = 0.12  # nodes within this radius get edges to/from a new node
     goal_bias: bool = True         # propose the nearest goal state when it is within reach
     rescore_targets: bool = False  # re-score the current θσ targets with the current V
+    dead_end_radius: float = 0.05  # a move blocked at once also blocks it from nodes this near
+    dead_end_angle: float = 45.0   # ... and every direction within this angle (degrees)
     theta_sigma: Schedule = field(default_factory=lambda: Schedule.constant(0.1))
     theta_exp_min: Schedule = field(default_factory=lambda: Schedule(0.5, 0.1, 100))
     n_candidates: Schedule = field(default_factory=lambda: Schedule(10, 3, 100))
@@ -58,6 +61,14 @@ class GraphAgent:
         self.queue = ExplorationQueue(prior.dim)
         self.in_set = np.zeros(0, dtype=bool)  # items within θσ of σ_max (terminals of V^exp)
         self._dirty_parents: set[int] = set()  # nodes whose exits must be re-set before replan
+        # targets the controller could not move towards at all (motion blocked at once, e.g.
+        # an arm in contact): an attempt is knowledge, so candidates there are not novel
+        self.dead_ends = np.zeros((0, prior.dim))
+        self._dead_tree: cKDTree | None = None
+        # where a move was blocked at once, and its direction (see _blocked_cone)
+        self.blocked_from = np.zeros((0, prior.dim))
+        self.blocked_dir = np.zeros((0, prior.dim))
+        self._blocked_tree: cKDTree | None = None
         # V and V^exp: cost-to-go over every edge (optimistic ones included)
         self.V = PrioritizedSweeping(self._succ_all, self._pred_all)
         self.V_exp = PrioritizedSweeping(self._succ_all, self._pred_all)
@@ -116,6 +127,7 @@ class GraphAgent:
             sigma, var, exit_value = self.exploration_score(candidates, x)
             keep = var > self._sched(self.p.theta_exp_min)
             self.insert_exploration_nodes(x, candidates[keep], sigma[keep], exit_value[keep])
+            self.prune_blocked(x)
             self.replan()                                     # line 12
             action = self.select_action(x, state)             # line 13
             tr = env.execute(self.controller, action.target)  # lines 14-15
@@ -142,11 +154,56 @@ class GraphAgent:
             # also propose its nearest state, so a small goal is not missed by chance
             reach = t_hi * self.prior.v_max
             if float(self.prior.goal.distance(here)) <= reach:
-                cand = np.vstack([cand, self.prior.goal.nearest_point(here)[None]])
+                near = self.prior.goal.nearest_point(here)
+                if float(self.prior.distance(near, here)) <= self.controller.delta:
+                    # on the goal's doorstep: aim deeper, or the target is x itself
+                    near = self.prior.goal.nearest_point(here, margin=2 * self.controller.delta)
+                cand = np.vstack([cand, near[None]])
         keep = self.prior.in_box(cand)  # the box is part of the prior
         # a target within δ of x is x itself for the controller: no new state
         keep &= self.prior.distance(cand, here) > self.controller.delta
+        keep &= ~self._blocked_cone(here, cand)
         return cand[keep]
+
+    def prune_blocked(self, x: int) -> None:
+        """Drop the untried moves from x into a direction seen blocked at once nearby:
+        exploration targets leave Q, optimistic edges leave the graph (as if tried)."""
+        if not len(self.blocked_from):
+            return
+        g, q = self.graph, self.queue
+        here = g.positions[x]
+        items = [i for i in q.by_parent.get(x, ()) if q.active[i]]
+        if items:
+            ids = np.array(items)
+            pos = np.where((q.kind[ids] == NODE)[:, None], q.pos[ids],
+                           g.positions[np.asarray(g.dst)[np.maximum(q.edge[ids], 0)]])
+            dead = ids[self._blocked_cone(here, pos)]
+            if len(dead):
+                self._dirty_parents |= q.deactivate(dead)
+        untried = [j for j, e in g.succ[x].items() if not g.visited[e]]
+        if untried:
+            for j in np.array(untried)[self._blocked_cone(here, g.positions[untried])]:
+                g.remove_edge(x, int(j))
+                self._edge_changed(x, int(j), False)
+
+    def _blocked_cone(self, origin: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Whether moving from `origin` to each target repeats a move seen blocked at once.
+
+        An obstacle that stops a move dead stops every move into it from nearby states, and
+        the blocked directions there form (locally) a half-space around the one observed.
+        """
+        blocked = np.zeros(len(targets), dtype=bool)
+        if not len(self.blocked_from) or not len(targets):
+            return blocked
+        if self._blocked_tree is None or self._blocked_tree.n != len(self.blocked_from):
+            self._blocked_tree = cKDTree(self.blocked_from)
+        near = self._blocked_tree.query_ball_point(origin, self.p.dead_end_radius)
+        if not near:
+            return blocked
+        step = targets - origin
+        length = np.linalg.norm(step, axis=1, keepdims=True)
+        cos = (step / np.maximum(length, 1e-12)) @ self.blocked_dir[near].T
+        return np.max(cos, axis=1) > np.cos(np.radians(self.p.dead_end_angle))
 
     def gp_predict(self, points: np.ndarray):
         """V̂ posterior from the task values V of the nearest nodes (local GP)."""
@@ -179,18 +236,31 @@ class GraphAgent:
         if np.any(in_goal):
             # a goal state's value is known, so non-goal nodes around it say nothing about
             # whether reaching the goal there is new: measure its density among goal nodes
-            var = np.where(in_goal, self._goal_variance(candidates), var)
+            goals = self.graph.positions[np.flatnonzero(self.graph.in_goal)]
+            var = np.where(in_goal, self._variance_near(candidates, goals), var)
+        if len(self.dead_ends):
+            var = np.minimum(var, self._dead_end_variance(candidates))
         r_hat = -self.controller.planned_duration(self.graph.positions[parent], candidates)
         exit_value = r_hat + v_hat
         sigma = self.path_value(parent) + exit_value
         return sigma, var, exit_value
 
-    def _goal_variance(self, points: np.ndarray) -> np.ndarray:
-        goals = np.flatnonzero(self.graph.in_goal)
-        if not len(goals):
+    def _dead_end_variance(self, points: np.ndarray) -> np.ndarray:
+        """GP variance at each point given the nearest dead ends (a variance-only local GP)."""
+        if self._dead_tree is None or self._dead_tree.n != len(self.dead_ends):
+            self._dead_tree = cKDTree(self.dead_ends)
+        k = min(self.p.gp_neighbours, len(self.dead_ends))
+        _, idx = self._dead_tree.query(points, k=k)
+        train = self.dead_ends[np.asarray(idx).reshape(len(points), k)]
+        zeros = np.zeros(train.shape[:2])
+        return local_gp(points, train, zeros, np.zeros(len(points)), zeros, self.p.beta,
+                        self.p.gp_noise).var
+
+    def _variance_near(self, points: np.ndarray, known: np.ndarray) -> np.ndarray:
+        """GP variance at each point given only its nearest `known` state."""
+        if not len(known):
             return np.ones(len(points))
-        d2 = np.min(np.sum((points[:, None, :] - self.graph.positions[goals][None]) ** 2,
-                           axis=-1), axis=1)
+        d2 = np.min(np.sum((points[:, None, :] - known[None]) ** 2, axis=-1), axis=1)
         k = np.exp(-d2 / (2 * self.p.beta ** 2))
         return 1.0 - k * k / (1.0 + self.p.gp_noise)
 
@@ -323,6 +393,14 @@ class GraphAgent:
         if tr.duration <= 0.0:
             return x  # nothing happened: no edge was traversed
         reached = tr.state
+        if self.prior.distance(g.positions[x], reached) <= delta:
+            # blocked at once: remember the target and the direction, so the exploration
+            # looks elsewhere
+            self.dead_ends = np.vstack([self.dead_ends, action.target[None]])
+            step = action.target - g.positions[x]
+            self.blocked_from = np.vstack([self.blocked_from, g.positions[x][None]])
+            self.blocked_dir = np.vstack([self.blocked_dir,
+                                          (step / max(float(np.linalg.norm(step)), 1e-12))[None]])
         if action.node is not None:
             if self.prior.distance(g.positions[action.node], reached) <= delta:
                 self.update_edge(x, action.node, tr.reward)

@@ -27,6 +27,13 @@ def _schedule(spec: Mapping[str, Any], name: str, lo: float, hi: float | None = 
     return sched
 
 
+def _angle(value: Any) -> float:
+    v = float(value)
+    if not 0.0 <= v < 90.0:
+        raise ConfigError(f"agent.dead_end_angle={value} is out of range: must be in [0, 90)")
+    return v
+
+
 def graph_params(agent: Mapping[str, Any], schedule: Mapping[str, Any]) -> GraphAgentParams:
     def positive(key: str) -> float:
         v = float(agent[key])
@@ -50,6 +57,8 @@ def graph_params(agent: Mapping[str, Any], schedule: Mapping[str, Any]) -> Graph
         beta=positive("beta"), gp_neighbours=k, gp_noise=positive("gp_noise"), epsilon=eps,
         neighbour_radius=positive("neighbour_radius"), goal_bias=bool(agent.get("goal_bias", True)),
         rescore_targets=bool(agent.get("rescore_targets", False)),
+        dead_end_radius=float(agent.get("dead_end_radius", 0.05)),
+        dead_end_angle=_angle(agent.get("dead_end_angle", 45.0)),
         theta_sigma=_schedule(schedule["theta_sigma"], "theta_sigma", 0.0, inclusive_lo=True),
         theta_exp_min=_schedule(schedule["theta_exp_min"], "theta_exp_min", 0.0, 1.0),
         n_candidates=_schedule(schedule["n_candidates"], "n_candidates", 1.0, inclusive_lo=True),
