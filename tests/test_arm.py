@@ -158,3 +158,17 @@ def test_goal_membership_and_nearest_goal_configuration(arm):
 def test_bad_arm_config_names_the_value(compose_cfg, override, fragment):
     with pytest.raises(ConfigError, match=fragment):
         build_run_task(compose_cfg("task=arm3", override), label="arm3")
+
+
+def test_arm_run_end_to_end_and_figure_4(compose_cfg, tmp_path):
+    from graphrl.app import run_train
+    from graphrl.graph_plots import write_graph_figure
+
+    cfg = compose_cfg("task=arm3", "agent=graph_arm", "schedule=arm",
+                      "train.max_training_time=60", "oracle.resolutions=[41,61]")
+    summary = run_train(cfg, tmp_path / "run")
+    assert (tmp_path / "run" / "metrics.parquet").exists()
+    assert summary.n_nodes > 10 and summary.training_time >= 60
+    task = build_run_task(cfg, label="arm3")
+    written = write_graph_figure(task, tmp_path / "run", tmp_path / "fig", "fig4")
+    assert all(p.stat().st_size > 0 for p in written)
