@@ -66,6 +66,7 @@ class GraphAgent:
         self.dead_ends = np.zeros((0, prior.dim))
         self._dead_tree: cKDTree | None = None
         # where a move was blocked at once, and its direction (see _blocked_cone)
+        self._node_v_hat = np.zeros(0)
         self.blocked_from = np.zeros((0, prior.dim))
         self.blocked_dir = np.zeros((0, prior.dim))
         self._blocked_tree: cKDTree | None = None
@@ -210,7 +211,7 @@ class GraphAgent:
         g = self.graph
         _, idx = g.k_nearest(points, self.p.gp_neighbours)
         train_x = g.positions[idx]
-        prior_train = self.prior.optimistic_value(train_x)
+        prior_train = self._node_v_hat[idx]
         train_y = self.value(idx)
         # nodes that cannot reach any terminal carry no information beyond the prior
         train_y = np.where(np.isfinite(train_y), train_y, prior_train)
@@ -426,6 +427,8 @@ class GraphAgent:
     def _add_node(self, x: np.ndarray) -> int:
         g = self.graph
         i = g.add_node(x, bool(self.prior.in_goal(x)))
+        # V̂ at the nodes, once: the GP needs it at every training point of every query
+        self._node_v_hat = np.append(self._node_v_hat, self.prior.optimistic_value(x[None]))
         for planner in (self.V, self.V_exp, self.C):
             planner.add_node()
         if g.in_goal[i]:
