@@ -16,6 +16,7 @@ from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent
 from graphrl.agents.graph.agent import Action
+from graphrl.agents.graph.exploration import EDGE
 from graphrl.app import plain
 from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment
 from graphrl.tasks.puddle import Puddle
@@ -57,13 +58,15 @@ def test_edge_replaced_when_motion_is_clipped_at_a_wall(compose_cfg, puddle_task
     check_planners(agent)
 
 
-def reference_costs(agent, planner, visited_only, forward):
+def reference_costs(agent, planner, visited_only, forward, from_goal=True):
     g = agent.graph
     n = g.n_nodes
     live = g.live_edges()
     src, dst = np.asarray(g.src)[live], np.asarray(g.dst)[live]
     cost = -np.asarray(g.reward)[live]
     keep = np.asarray(g.visited)[live] if visited_only else np.ones(len(live), bool)
+    if not from_goal:  # V^exp: an episode ends at a goal node, so no edge leaves one
+        keep &= ~np.asarray(g.in_goal)[src]
     exits = np.array([planner.exit_cost(i) if planner.exit_cost(i) is not None else np.inf
                       for i in range(n)])
     rows, cols = (src[keep], dst[keep]) if forward else (dst[keep], src[keep])
@@ -77,9 +80,10 @@ def reference_costs(agent, planner, visited_only, forward):
 
 
 def check_planners(agent):
-    for planner, visited_only, forward in ((agent.V, False, False), (agent.V_exp, False, False),
-                                           (agent.C, True, True)):
-        ref = reference_costs(agent, planner, visited_only, forward)
+    for planner, visited_only, forward, from_goal in (
+            (agent.V, False, False, True), (agent.V_exp, False, False, False),
+            (agent.C, True, True, True)):
+        ref = reference_costs(agent, planner, visited_only, forward, from_goal)
         got = planner.costs()
         assert np.array_equal(np.isfinite(ref), np.isfinite(got))
         fin = np.isfinite(ref)
@@ -214,3 +218,23 @@ def test_rescore_targets_option_runs_and_changes_the_search(compose_cfg, puddle_
         check_planners(agent)
         graphs.append(agent.graph.positions.copy())
     assert graphs[0].shape != graphs[1].shape or not np.array_equal(graphs[0], graphs[1])
+
+
+def trained_agent(compose_cfg, puddle_task, *overrides, episodes=6, seed=0):
+    cfg = compose_cfg(*overrides)
+    agent = make_agent(plain(cfg.agent), plain(cfg.schedule), puddle_task.prior,
+                       np.random.default_rng(seed))
+    env = puddle_task.environment(np.random.default_rng(seed))
+    for _ in range(episodes):
+        agent.train_episode(env, puddle_task.max_episode_time, 1e9)
+    agent.replan()
+    return agent
+
+
+def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
+    agent = trained_agent(compose_cfg, puddle_task, episodes=10)
+    q, g = agent.queue, agent.graph
+    edges = np.flatnonzero(q.kind[: q.n] == EDGE)
+    assert len(edges)
+    assert not any(g.in_goal[p] for p in q.parent[edges])
+    check_planners(agent)

@@ -60,7 +60,8 @@ class GraphAgent:
         self._dirty_parents: set[int] = set()  # nodes whose exits must be re-set before replan
         # V and V^exp: cost-to-go over every edge (optimistic ones included)
         self.V = PrioritizedSweeping(self._succ_all, self._pred_all)
-        self.V_exp = PrioritizedSweeping(self._succ_all, self._pred_all)
+        # V^exp: the same edges, but none out of a goal node, where every episode ends
+        self.V_exp = PrioritizedSweeping(self._succ_exp, self._pred_exp)
         # C: path cost from the start over *visited* edges only (the graph read backwards)
         self.C = PrioritizedSweeping(self._pred_visited, self._succ_visited)
         self.episode = 0
@@ -76,6 +77,13 @@ class GraphAgent:
     def _pred_all(self, v: int):
         rew = self.graph.reward
         return ((u, -rew[e]) for u, e in self.graph.pred[v].items())
+
+    def _succ_exp(self, u: int):
+        return () if self.graph.in_goal[u] else self._succ_all(u)
+
+    def _pred_exp(self, v: int):
+        g = self.graph
+        return ((u, -g.reward[e]) for u, e in g.pred[v].items() if not g.in_goal[u])
 
     def _pred_visited(self, v: int):
         g = self.graph
@@ -203,17 +211,18 @@ class GraphAgent:
     def replan(self) -> None:
         """Re-plan C, V, the exploration targets within θσ, then V^exp (all incremental)."""
         self.C.replan()
-        self._refresh_exits()
+        self._refresh_exits(rescore=self.p.rescore_targets)
         self.V.replan()
+        # V's exits are final now: re-scoring again would leave V stale until the next step
         self._refresh_exits()
         self.V_exp.replan()
 
-    def _refresh_exits(self) -> None:
+    def _refresh_exits(self, rescore: bool = False) -> None:
         q = self.queue
         if len(self.in_set) < q.n:
             self.in_set = np.concatenate([self.in_set, np.zeros(q.n - len(self.in_set), bool)])
         theta = self._sched(self.p.theta_sigma)
-        if self.p.rescore_targets:
+        if rescore:
             self._rescore_current_targets()
         path_value = self.path_value(slice(None))
         while True:
@@ -404,6 +413,8 @@ class GraphAgent:
             if not g.alive[e] or g.visited[e]:
                 continue
             a, b = g.src[e], g.dst[e]
+            if g.in_goal[a]:
+                continue  # an episode ends at a goal node: an edge out of it is never taken
             if np.isfinite(c[a]) and c[a] + g.reward[e] > c[b] and np.isfinite(v[b]):
                 exit_value = np.array([g.reward[e] + v[b]])
                 self.queue.push(EDGE, a, g.positions[b][None], c[a] + exit_value, exit_value,
