@@ -68,6 +68,7 @@ class GraphAgentConfig:
     neighbour_radius: float = MISSING
     goal_bias: bool = True
     rescore_targets: bool = False
+    shortcut_candidates: int = 1
 
 
 @dataclass

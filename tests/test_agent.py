@@ -16,7 +16,7 @@ from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent
 from graphrl.agents.graph.agent import Action
-from graphrl.agents.graph.exploration import EDGE
+from graphrl.agents.graph.exploration import EDGE, shortcut_points
 from graphrl.app import plain
 from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment
 from graphrl.tasks.puddle import Puddle
@@ -231,6 +231,49 @@ def trained_agent(compose_cfg, puddle_task, *overrides, episodes=6, seed=0):
     return agent
 
 
+def test_shortcut_points_run_from_the_node_to_the_chord():
+    a, m, b = np.array([0.0, 0.0]), np.array([1.0, 1.0]), np.array([2.0, 0.0])
+    pts = shortcut_points(a, m, b, np.array([0.0, 0.5, 1.0]))
+    np.testing.assert_allclose(pts, [[1.0, 1.0], [1.0, 0.5], [1.0, 0.0]])
+    # the foot of the perpendicular is clipped to the chord's ends
+    far = shortcut_points(a, np.array([3.0, 1.0]), b, np.array([1.0]))
+    np.testing.assert_allclose(far, [[2.0, 0.0]])
+
+
+def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_task):
+    agent = trained_agent(compose_cfg, puddle_task, episodes=10)
+    g = agent.graph
+    path = agent.best_path()
+    assert len(path) >= 2 and path[0] == 0 and g.in_goal[path[-1]]
+    edges = [g.edge_id(int(u), int(v)) for u, v in zip(path[:-1], path[1:], strict=True)]
+    assert all(e is not None and g.visited[e] for e in edges)
+    ret = sum(g.reward[e] for e in edges)
+    goals = np.flatnonzero(g.in_goal)
+    assert ret == pytest.approx(agent.path_value(goals).max(), rel=1e-12)
+    assert np.array_equal(agent.best_path(), path)  # cached, and the same
+
+
+def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
+    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2", episodes=10)
+    path, pos = agent.best_path(), agent.graph.positions
+    found = 0
+    for i, x in enumerate(path[:-2]):
+        pts, sigma, exit_value = agent._shortcut_candidates(int(x))
+        assert len(pts) <= 2
+        np.testing.assert_allclose(sigma, agent.path_value(int(x)) + exit_value)
+        a, m, b = pos[path[i]], pos[path[i + 1]], pos[path[i + 2]]
+        # on the segment from p_{i+1} to its foot on the chord p_i -> p_{i+2}
+        foot = shortcut_points(a, m, b, np.ones(1))[0]
+        for p in pts:
+            assert np.linalg.norm(p - m) + np.linalg.norm(foot - p) == pytest.approx(
+                np.linalg.norm(foot - m))
+        found += len(pts)
+    assert found  # a path after 10 episodes is not straight everywhere
+    check_planners(agent)
+    off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
+    assert len(agent._shortcut_candidates(int(off_path[0]))[0]) == 0
+
+
 def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, episodes=10)
     q, g = agent.queue, agent.graph
@@ -238,3 +281,13 @@ def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
     assert len(edges)
     assert not any(g.in_goal[p] for p in q.parent[edges])
     check_planners(agent)
+
+
+@pytest.mark.parametrize("override, needle", [
+    ("agent.shortcut_candidates=-1", "agent.shortcut_candidates=-1"),
+])
+def test_shortcut_config_errors_name_the_key(compose_cfg, override, needle):
+    from graphrl.app import check_config
+    from graphrl.tasks.base import ConfigError
+    with pytest.raises(ConfigError, match=needle):
+        check_config(compose_cfg(override))

@@ -19,3 +19,9 @@ goal_bias: true       # propose the nearest goal state once the goal is within o
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false
+# Path shortcutting: at each visit of a node p_i on the best path, this many extra
+# candidates between its successor p_{i+1} and the chord p_i -> p_{i+2}, scored by σ like
+# any candidate but exempt from θexp_min (they lie next to p_{i+1} by construction). The
+# random steps alone left the median final gap on puddle at 2.15 %; 1 brought it to
+# 1.57 % over 10 seeds (README, Results). 0: only the paper's random steps.
+shortcut_candidates: 1

@@ -12,7 +12,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyarrow as pa
 
-from graphrl.agents.graph.exploration import EDGE, NODE, ExplorationQueue, local_gp
+from graphrl.agents.graph.exploration import (
+    EDGE,
+    NODE,
+    ExplorationQueue,
+    local_gp,
+    shortcut_points,
+)
 from graphrl.agents.graph.graph import StateGraph
 from graphrl.agents.graph.planning import PrioritizedSweeping
 from graphrl.agents.policy import GreedyGraphPolicy, graph_tables
@@ -32,6 +38,7 @@ class GraphAgentParams:
     neighbour_radius: float = 0.12  # nodes within this radius get edges to/from a new node
     goal_bias: bool = True         # propose the nearest goal state when it is within reach
     rescore_targets: bool = False  # re-score the current θσ targets with the current V
+    shortcut_candidates: int = 1   # extra candidates per visit of a best-path node, on its chord
     theta_sigma: Schedule = field(default_factory=lambda: Schedule.constant(0.1))
     theta_exp_min: Schedule = field(default_factory=lambda: Schedule(0.5, 0.1, 100))
     n_candidates: Schedule = field(default_factory=lambda: Schedule(10, 3, 100))
@@ -66,6 +73,7 @@ class GraphAgent:
         self.C = PrioritizedSweeping(self._pred_visited, self._succ_visited)
         self.episode = 0
         self.training_time = 0.0
+        self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
         self._add_node(prior.start)
         self.C.set_exit(0, 0.0)
 
@@ -123,6 +131,13 @@ class GraphAgent:
             candidates = self.sample_new_node(x)
             sigma, var, exit_value = self.exploration_score(candidates, x)
             keep = var > self._sched(self.p.theta_exp_min)
+            if self.p.shortcut_candidates > 0:
+                extra = self._shortcut_candidates(x)
+                candidates, sigma, exit_value = (np.concatenate([a, b]) for a, b in zip(
+                    (candidates, sigma, exit_value), extra, strict=True))
+                # a shortcut lies next to the node it would replace, so its variance is
+                # low by construction: the density test would reject nearly every one
+                keep = np.concatenate([keep, np.ones(len(extra[0]), dtype=bool)])
             self.insert_exploration_nodes(x, candidates[keep], sigma[keep], exit_value[keep])
             self.replan()                                     # line 12
             action = self.select_action(x, state)             # line 13
@@ -155,6 +170,68 @@ class GraphAgent:
         # a target within δ of x is x itself for the controller: no new state
         keep &= self.prior.distance(cand, here) > self.controller.delta
         return cand[keep]
+
+    def _shortcut_candidates(self, x: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Candidates between x's successor on the best path and the chord that skips it.
+
+        Random steps from the path's nodes refine the path only by chance, and late in
+        training they are short. From p_i = x, the straight chord to p_{i+2} (or to the
+        nearest goal state once p_{i+1} is a goal node) is the shortcut a smoother path
+        would take. Points a random fraction of the way from p_{i+1} towards that chord are
+        scored by σ like any candidate, so the agent visits them only when they promise a
+        better return; where the chord cuts into an obstacle, the shorter fractions still
+        approach its edge. Returns (points, σ, exit reward).
+        """
+        none = (np.zeros((0, self.prior.dim)), np.zeros(0), np.zeros(0))
+        path = self.best_path()
+        where = np.flatnonzero(path[:-1] == x)
+        if not len(where):
+            return none
+        i = int(where[0])
+        pos = self.graph.positions
+        a, m = pos[path[i]], pos[path[i + 1]]
+        if i + 2 < len(path):
+            b = pos[path[i + 2]]
+        elif self.prior.goal_known:
+            b = self.prior.goal.nearest_point(a)
+        else:
+            return none
+        pts = shortcut_points(a, m, b, self.rng.uniform(size=self.p.shortcut_candidates))
+        delta = self.controller.delta
+        # within δ of a or of m a point is a state the path already has
+        pts = pts[self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
+                  & (self.prior.distance(pts, m) > delta)]
+        sigma, _, exit_value = self._score(pts, np.full(len(pts), x))
+        return pts, sigma, exit_value
+
+    def best_path(self) -> np.ndarray:
+        """Nodes of the best known start-to-goal path over visited edges (the task policy's).
+
+        Read backwards from the goal node with the best c(x^S, ·); cached while the path
+        costs along it are unchanged, which is all a backtrack depends on.
+        """
+        g = self.graph
+        c = self.C.costs()
+        goals = np.flatnonzero(g.in_goal)
+        goals = goals[np.isfinite(c[goals])]
+        if not len(goals):
+            return np.zeros(0, dtype=np.int64)
+        end = int(goals[np.argmin(c[goals])])
+        path, cost = self._path_cache
+        if len(path) and path[-1] == end and np.array_equal(c[path], cost):
+            return path
+        nodes = [end]
+        while nodes[-1] != 0 and len(nodes) <= g.n_nodes:
+            v = nodes[-1]
+            # the predecessor a shortest path came through: ties go to the smaller id
+            best = min(self._pred_visited(v), key=lambda uc: (c[uc[0]] + uc[1], uc[0]),
+                       default=None)
+            if best is None:
+                break
+            nodes.append(best[0])
+        path = np.asarray(nodes[::-1], dtype=np.int64)
+        self._path_cache = (path, c[path].copy())
+        return path
 
     def gp_predict(self, points: np.ndarray):
         """V̂ posterior from the task values V of the nearest nodes (local GP)."""

@@ -46,10 +46,14 @@ def graph_params(agent: Mapping[str, Any], schedule: Mapping[str, Any]) -> Graph
         if t_min(ep) > t_max(ep):
             raise ConfigError(f"schedule: t_min={t_min(ep):.4g} exceeds t_max={t_max(ep):.4g} "
                               f"at episode {ep}")
+    n_short = int(agent.get("shortcut_candidates", 1))
+    if n_short < 0:
+        raise ConfigError(f"agent.shortcut_candidates={n_short} is out of range: must be >= 0")
     return GraphAgentParams(
         beta=positive("beta"), gp_neighbours=k, gp_noise=positive("gp_noise"), epsilon=eps,
         neighbour_radius=positive("neighbour_radius"), goal_bias=bool(agent.get("goal_bias", True)),
         rescore_targets=bool(agent.get("rescore_targets", False)),
+        shortcut_candidates=n_short,
         theta_sigma=_schedule(schedule["theta_sigma"], "theta_sigma", 0.0, inclusive_lo=True),
         theta_exp_min=_schedule(schedule["theta_exp_min"], "theta_exp_min", 0.0, 1.0),
         n_candidates=_schedule(schedule["n_candidates"], "n_candidates", 1.0, inclusive_lo=True),

@@ -40,6 +40,19 @@ def local_gp(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
     return GPPrediction(mean=mean, var=np.maximum(var, 0.0))
 
 
+def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
+                    fraction: np.ndarray) -> np.ndarray:
+    """Points from m towards its projection on the segment a-b, `fraction` (k,) of the way.
+
+    a, m, b are consecutive waypoints (d,); fraction 1 is on the chord that skips m.
+    """
+    ab = b - a
+    denom = float(ab @ ab)
+    s = 0.0 if denom == 0.0 else float(np.clip((m - a) @ ab / denom, 0.0, 1.0))
+    foot = a + s * ab
+    return m + fraction[:, None] * (foot - m)
+
+
 class ExplorationQueue:
     """Q: exploration nodes and exploration edges, ranked by their score σ.
 
