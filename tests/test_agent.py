@@ -258,9 +258,8 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
     path, pos = agent.best_path(), agent.graph.positions
     found = 0
     for i, x in enumerate(path[:-2]):
-        pts, sigma, exit_value = agent._shortcut_candidates(int(x))
+        pts = agent._shortcut_candidates(int(x))
         assert len(pts) <= 2
-        np.testing.assert_allclose(sigma, agent.path_value(int(x)) + exit_value)
         a, m, b = pos[path[i]], pos[path[i + 1]], pos[path[i + 2]]
         # on the segment from p_{i+1} to its foot on the chord p_i -> p_{i+2}
         foot = shortcut_points(a, m, b, np.ones(1))[0]
@@ -271,7 +270,7 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
     assert found  # a path after 10 episodes is not straight everywhere
     check_planners(agent)
     off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
-    assert len(agent._shortcut_candidates(int(off_path[0]))[0]) == 0
+    assert len(agent._shortcut_candidates(int(off_path[0]))) == 0
 
 
 def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):

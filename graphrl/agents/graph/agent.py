@@ -79,19 +79,19 @@ class GraphAgent:
 
     # graph views handed to the planners ------------------------------------------------
     def _succ_all(self, u: int):
-        rew = self.graph.reward
-        return ((v, -rew[e]) for v, e in self.graph.succ[u].items())
+        return self.graph.succ_cost[u].items()
 
     def _pred_all(self, v: int):
-        rew = self.graph.reward
-        return ((u, -rew[e]) for u, e in self.graph.pred[v].items())
+        return self.graph.pred_cost[v].items()
 
     def _succ_exp(self, u: int):
-        return () if self.graph.in_goal[u] else self._succ_all(u)
+        return () if self.graph.in_goal[u] else self.graph.succ_cost[u].items()
 
     def _pred_exp(self, v: int):
         g = self.graph
-        return ((u, -g.reward[e]) for u, e in g.pred[v].items() if not g.in_goal[u])
+        if not g.n_goal_pred[v]:
+            return g.pred_cost[v].items()
+        return ((u, c) for u, c in g.pred_cost[v].items() if not g.in_goal[u])
 
     def _pred_visited(self, v: int):
         g = self.graph
@@ -129,15 +129,14 @@ class GraphAgent:
                and tally.duration < time_left):
             # lines 5-11: N_t candidates, scored and filtered as one batch
             candidates = self.sample_new_node(x)
+            n_random = len(candidates)
+            if self.p.shortcut_candidates > 0:
+                candidates = np.vstack([candidates, self._shortcut_candidates(x)])
             sigma, var, exit_value = self.exploration_score(candidates, x)
             keep = var > self._sched(self.p.theta_exp_min)
-            if self.p.shortcut_candidates > 0:
-                extra = self._shortcut_candidates(x)
-                candidates, sigma, exit_value = (np.concatenate([a, b]) for a, b in zip(
-                    (candidates, sigma, exit_value), extra, strict=True))
-                # a shortcut lies next to the node it would replace, so its variance is
-                # low by construction: the density test would reject nearly every one
-                keep = np.concatenate([keep, np.ones(len(extra[0]), dtype=bool)])
+            # a shortcut lies next to the node it would replace, so its variance is low by
+            # construction: the density test would reject nearly every one
+            keep[n_random:] = True
             self.insert_exploration_nodes(x, candidates[keep], sigma[keep], exit_value[keep])
             self.replan()                                     # line 12
             action = self.select_action(x, state)             # line 13
@@ -171,7 +170,7 @@ class GraphAgent:
         keep &= self.prior.distance(cand, here) > self.controller.delta
         return cand[keep]
 
-    def _shortcut_candidates(self, x: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _shortcut_candidates(self, x: int) -> np.ndarray:
         """Candidates between x's successor on the best path and the chord that skips it.
 
         Random steps from the path's nodes refine the path only by chance, and late in
@@ -180,9 +179,9 @@ class GraphAgent:
         would take. Points a random fraction of the way from p_{i+1} towards that chord are
         scored by σ like any candidate, so the agent visits them only when they promise a
         better return; where the chord cuts into an obstacle, the shorter fractions still
-        approach its edge. Returns (points, σ, exit reward).
+        approach its edge.
         """
-        none = (np.zeros((0, self.prior.dim)), np.zeros(0), np.zeros(0))
+        none = np.zeros((0, self.prior.dim))
         path = self.best_path()
         where = np.flatnonzero(path[:-1] == x)
         if not len(where):
@@ -199,10 +198,8 @@ class GraphAgent:
         pts = shortcut_points(a, m, b, self.rng.uniform(size=self.p.shortcut_candidates))
         delta = self.controller.delta
         # within δ of a or of m a point is a state the path already has
-        pts = pts[self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
-                  & (self.prior.distance(pts, m) > delta)]
-        sigma, _, exit_value = self._score(pts, np.full(len(pts), x))
-        return pts, sigma, exit_value
+        return pts[self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
+                   & (self.prior.distance(pts, m) > delta)]
 
     def best_path(self) -> np.ndarray:
         """Nodes of the best known start-to-goal path over visited edges (the task policy's).

@@ -20,6 +20,11 @@ class StateGraph:
         self.in_goal: list[bool] = []
         self.succ: list[dict[int, int]] = []  # node -> {successor: edge id}
         self.pred: list[dict[int, int]] = []  # node -> {predecessor: edge id}
+        # the same adjacency with each edge's cost (-reward), in the same order: the planners
+        # iterate these dicts directly, the hot loop of every re-plan
+        self.succ_cost: list[dict[int, float]] = []
+        self.pred_cost: list[dict[int, float]] = []
+        self.n_goal_pred: list[int] = []  # in-edges from goal nodes, per node
         self.src: list[int] = []
         self.dst: list[int] = []
         self.reward: list[float] = []
@@ -41,6 +46,9 @@ class StateGraph:
         self.in_goal.append(bool(in_goal))
         self.succ.append({})
         self.pred.append({})
+        self.succ_cost.append({})
+        self.pred_cost.append({})
+        self.n_goal_pred.append(0)
         self._tree = None
         return self.n_nodes - 1
 
@@ -57,12 +65,16 @@ class StateGraph:
         self.alive.append(True)
         self.succ[i][j] = eid
         self.pred[j][i] = eid
+        self.succ_cost[i][j] = self.pred_cost[j][i] = -self.reward[eid]
+        self.n_goal_pred[j] += self.in_goal[i]
         self.n_edges += 1
         return eid
 
     def remove_edge(self, i: int, j: int) -> None:
         eid = self.succ[i].pop(j)
         del self.pred[j][i]
+        del self.succ_cost[i][j], self.pred_cost[j][i]
+        self.n_goal_pred[j] -= self.in_goal[i]
         self.alive[eid] = False
         self.n_edges -= 1
 
@@ -75,6 +87,8 @@ class StateGraph:
             self.reward[eid] = float(reward)
             self.visited[eid] = True
         self.n_visits[eid] += 1
+        i, j = self.src[eid], self.dst[eid]
+        self.succ_cost[i][j] = self.pred_cost[j][i] = -self.reward[eid]
 
     def _kdtree(self) -> cKDTree:
         if self._tree is None:

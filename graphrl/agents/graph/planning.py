@@ -128,9 +128,10 @@ class PrioritizedSweeping:
                 gc, gh = g[u]
                 # g(u) fell: a predecessor's rhs can only fall to c + g(u), no rescan needed
                 for p, c in self._predecessors(u):
-                    cand = (c + gc, gh + 1)
-                    if cand < rhs[p]:
-                        rhs[p] = cand
+                    s = c + gc
+                    rc, rh = rhs[p]
+                    if s < rc or (s == rc and gh + 1 < rh):  # (s, gh + 1) < rhs[p]
+                        rhs[p] = (s, gh + 1)
                         self._requeue(p)
             else:
                 g[u] = _INF
@@ -178,14 +179,16 @@ class PrioritizedSweeping:
         # successors are skipped and "no path" is always represented by _INF exactly.
         ex = self._exit[u]
         best_v: int | None = None
-        best: Dist = _INF if ex is None else (ex, 0)
+        bc, bh = _INF if ex is None else (ex, 0)
         g = self._g
         for v, c in self._successors(u):
             gc, gh = g[v]
-            cand = (c + gc, gh + 1)
-            if cand < best:
-                best_v, best = v, cand
-        return best_v, best
+            s = c + gc
+            # (s, gh + 1) < (bc, bh), spelled out: this loop is the agent's hot spot, and
+            # building a tuple per edge costs more than the comparison
+            if s < bc or (s == bc and gh + 1 < bh):
+                best_v, bc, bh = v, s, gh + 1
+        return best_v, (bc, bh)
 
     def _update(self, u: int) -> None:
         # Re-evaluate rhs(u) and (re)queue u iff it is inconsistent.  Exact equality is
