@@ -101,6 +101,7 @@ class GraphAgentConfig:
     rescore_targets: bool = False
     dead_end_radius: float = 0.05
     dead_end_angle: float = 45.0
+    shortcut_candidates: int = 1
 
 
 @dataclass

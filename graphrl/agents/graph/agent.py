@@ -13,7 +13,13 @@ import numpy as np
 import pyarrow as pa
 from scipy.spatial import cKDTree
 
-from graphrl.agents.graph.exploration import EDGE, NODE, ExplorationQueue, local_gp
+from graphrl.agents.graph.exploration import (
+    EDGE,
+    NODE,
+    ExplorationQueue,
+    local_gp,
+    shortcut_points,
+)
 from graphrl.agents.graph.graph import StateGraph
 from graphrl.agents.graph.planning import PrioritizedSweeping
 from graphrl.agents.policy import GreedyGraphPolicy, graph_tables
@@ -35,6 +41,7 @@ class GraphAgentParams:
     rescore_targets: bool = False  # re-score the current θσ targets with the current V
     dead_end_radius: float = 0.05  # a move blocked at once also blocks it from nodes this near
     dead_end_angle: float = 45.0   # ... and every direction within this angle (degrees)
+    shortcut_candidates: int = 1   # extra candidates per visit of a best-path node, on its chord
     theta_sigma: Schedule = field(default_factory=lambda: Schedule.constant(0.1))
     theta_exp_min: Schedule = field(default_factory=lambda: Schedule(0.5, 0.1, 100))
     n_candidates: Schedule = field(default_factory=lambda: Schedule(10, 3, 100))
@@ -72,22 +79,31 @@ class GraphAgent:
         self._blocked_tree: cKDTree | None = None
         # V and V^exp: cost-to-go over every edge (optimistic ones included)
         self.V = PrioritizedSweeping(self._succ_all, self._pred_all)
-        self.V_exp = PrioritizedSweeping(self._succ_all, self._pred_all)
+        # V^exp: the same edges, but none out of a goal node, where every episode ends
+        self.V_exp = PrioritizedSweeping(self._succ_exp, self._pred_exp)
         # C: path cost from the start over *visited* edges only (the graph read backwards)
         self.C = PrioritizedSweeping(self._pred_visited, self._succ_visited)
         self.episode = 0
         self.training_time = 0.0
+        self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
         self._add_node(prior.start)
         self.C.set_exit(0, 0.0)
 
     # graph views handed to the planners ------------------------------------------------
     def _succ_all(self, u: int):
-        rew = self.graph.reward
-        return ((v, -rew[e]) for v, e in self.graph.succ[u].items())
+        return self.graph.succ_cost[u].items()
 
     def _pred_all(self, v: int):
-        rew = self.graph.reward
-        return ((u, -rew[e]) for u, e in self.graph.pred[v].items())
+        return self.graph.pred_cost[v].items()
+
+    def _succ_exp(self, u: int):
+        return () if self.graph.in_goal[u] else self.graph.succ_cost[u].items()
+
+    def _pred_exp(self, v: int):
+        g = self.graph
+        if not g.n_goal_pred[v]:
+            return g.pred_cost[v].items()
+        return ((u, c) for u, c in g.pred_cost[v].items() if not g.in_goal[u])
 
     def _pred_visited(self, v: int):
         g = self.graph
@@ -125,8 +141,14 @@ class GraphAgent:
                and tally.duration < time_left):
             # lines 5-11: N_t candidates, scored and filtered as one batch
             candidates = self.sample_new_node(x)
+            n_random = len(candidates)
+            if self.p.shortcut_candidates > 0:
+                candidates = np.vstack([candidates, self._shortcut_candidates(x)])
             sigma, var, exit_value = self.exploration_score(candidates, x)
             keep = var > self._sched(self.p.theta_exp_min)
+            # a shortcut lies next to the node it would replace, so its variance is low by
+            # construction: the density test would reject nearly every one
+            keep[n_random:] = True
             self.insert_exploration_nodes(x, candidates[keep], sigma[keep], exit_value[keep])
             self.prune_blocked(x)
             self.replan()                                     # line 12
@@ -205,6 +227,65 @@ class GraphAgent:
         length = np.linalg.norm(step, axis=1, keepdims=True)
         cos = (step / np.maximum(length, 1e-12)) @ self.blocked_dir[near].T
         return np.max(cos, axis=1) > np.cos(np.radians(self.p.dead_end_angle))
+    def _shortcut_candidates(self, x: int) -> np.ndarray:
+        """Candidates between x's successor on the best path and the chord that skips it.
+
+        Random steps from the path's nodes refine the path only by chance, and late in
+        training they are short. From p_i = x, the straight chord to p_{i+2} (or to the
+        nearest goal state once p_{i+1} is a goal node) is the shortcut a smoother path
+        would take. Points a random fraction of the way from p_{i+1} towards that chord are
+        scored by σ like any candidate, so the agent visits them only when they promise a
+        better return; where the chord cuts into an obstacle, the shorter fractions still
+        approach its edge.
+        """
+        none = np.zeros((0, self.prior.dim))
+        path = self.best_path()
+        where = np.flatnonzero(path[:-1] == x)
+        if not len(where):
+            return none
+        i = int(where[0])
+        pos = self.graph.positions
+        a, m = pos[path[i]], pos[path[i + 1]]
+        if i + 2 < len(path):
+            b = pos[path[i + 2]]
+        elif self.prior.goal_known:
+            b = self.prior.goal.nearest_point(a)
+        else:
+            return none
+        pts = shortcut_points(a, m, b, self.rng.uniform(size=self.p.shortcut_candidates))
+        delta = self.controller.delta
+        # within δ of a or of m a point is a state the path already has
+        return pts[self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
+                   & (self.prior.distance(pts, m) > delta)]
+
+    def best_path(self) -> np.ndarray:
+        """Nodes of the best known start-to-goal path over visited edges (the task policy's).
+
+        Read backwards from the goal node with the best c(x^S, ·); cached while the path
+        costs along it are unchanged, which is all a backtrack depends on.
+        """
+        g = self.graph
+        c = self.C.costs()
+        goals = np.flatnonzero(g.in_goal)
+        goals = goals[np.isfinite(c[goals])]
+        if not len(goals):
+            return np.zeros(0, dtype=np.int64)
+        end = int(goals[np.argmin(c[goals])])
+        path, cost = self._path_cache
+        if len(path) and path[-1] == end and np.array_equal(c[path], cost):
+            return path
+        nodes = [end]
+        while nodes[-1] != 0 and len(nodes) <= g.n_nodes:
+            v = nodes[-1]
+            # the predecessor a shortest path came through: ties go to the smaller id
+            best = min(self._pred_visited(v), key=lambda uc: (c[uc[0]] + uc[1], uc[0]),
+                       default=None)
+            if best is None:
+                break
+            nodes.append(best[0])
+        path = np.asarray(nodes[::-1], dtype=np.int64)
+        self._path_cache = (path, c[path].copy())
+        return path
 
     def gp_predict(self, points: np.ndarray):
         """V̂ posterior from the task values V of the nearest nodes (local GP)."""
@@ -274,17 +355,18 @@ class GraphAgent:
     def replan(self) -> None:
         """Re-plan C, V, the exploration targets within θσ, then V^exp (all incremental)."""
         self.C.replan()
-        self._refresh_exits()
+        self._refresh_exits(rescore=self.p.rescore_targets)
         self.V.replan()
+        # V's exits are final now: re-scoring again would leave V stale until the next step
         self._refresh_exits()
         self.V_exp.replan()
 
-    def _refresh_exits(self) -> None:
+    def _refresh_exits(self, rescore: bool = False) -> None:
         q = self.queue
         if len(self.in_set) < q.n:
             self.in_set = np.concatenate([self.in_set, np.zeros(q.n - len(self.in_set), bool)])
         theta = self._sched(self.p.theta_sigma)
-        if self.p.rescore_targets:
+        if rescore:
             self._rescore_current_targets()
         path_value = self.path_value(slice(None))
         while True:
@@ -485,6 +567,8 @@ class GraphAgent:
             if not g.alive[e] or g.visited[e]:
                 continue
             a, b = g.src[e], g.dst[e]
+            if g.in_goal[a]:
+                continue  # an episode ends at a goal node: an edge out of it is never taken
             if np.isfinite(c[a]) and c[a] + g.reward[e] > c[b] and np.isfinite(v[b]):
                 exit_value = np.array([g.reward[e] + v[b]])
                 self.queue.push(EDGE, a, g.positions[b][None], c[a] + exit_value, exit_value,
