@@ -54,7 +54,7 @@ figures: install
 		--title "Puddle world: noise and unknown goal, 10 seeds (Fig. 3b)"
 	test -f $(EXP)/fig5/.complete || ($(BIN)/graphrl train -m experiment=fig5 \
 		&& touch $(EXP)/fig5/.complete)
-	$(BIN)/graphrl plot $(EXP)/fig5 --out outputs/figures --name fig5 \
+	$(BIN)/graphrl plot $(EXP)/fig5 --out outputs/figures --name fig5 --statistic median \
 		--title "3-link arm, 10 seeds (Fig. 5)"
 	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
 		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"

@@ -150,8 +150,14 @@ def plot(
     name: Annotated[str | None, typer.Option(
         help="File name stem (default: the single path's name, else 'curves').")] = None,
     title: Annotated[str | None, typer.Option(help="Figure title (default: none).")] = None,
+    statistic: Annotated[str, typer.Option(
+        help="Curve over seeds: mean, or median (robust to a seed that never reaches the "
+             "goal).")] = "mean",
 ) -> None:
-    """Learning curves (mean over seeds, 95 % bootstrap band) and a summary table per agent."""
+    """Learning curves (mean or median over seeds, 95 % bootstrap band) and a summary
+    table per agent."""
+    if statistic not in ("mean", "median"):
+        fail(f"--statistic {statistic!r} is not one of: mean, median")
     for p in paths:
         if not p.exists():
             fail(f"path {str(p)!r} does not exist")
@@ -171,7 +177,7 @@ def plot(
     if name is None:
         name = paths[0].resolve().name if len(paths) == 1 else "curves"
     write_table(collected_table(runs), out / f"{name}_runs.parquet")
-    figures = write_figures(runs, out, name, title)
+    figures = write_figures(runs, out, name, title, statistic)
     for p in paths:  # a run with graph snapshots also gets the Fig. 2 panels
         if (p / "snapshots").is_dir() and (p / "run.json").exists():
             from graphrl.app import build_run_task, load_run

@@ -12,7 +12,14 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from graphrl.results import _atomic
-from graphrl.summary import GAP_THRESHOLDS, bootstrap_mean_ci, gap_percent_of
+from graphrl.summary import (
+    GAP_THRESHOLDS,
+    bootstrap_mean_ci,
+    bootstrap_median_ci,
+    gap_percent_of,
+)
+
+STATISTICS = {"mean": bootstrap_mean_ci, "median": bootstrap_median_ci}
 
 COLUMN = (3.5, 2.6)  # inches: one column of a two-column paper
 DPI = 300
@@ -35,7 +42,7 @@ def step_resample(times, values, grid) -> np.ndarray:
     return values[np.clip(idx, 0, None)]
 
 
-def agent_curves(runs: pd.DataFrame) -> list[dict]:
+def agent_curves(runs: pd.DataFrame, statistic: str = "mean") -> list[dict]:
     """Per task and agent preset: the common time grid (every evaluation time, up to the end
     of the shortest run so each point averages all seeds), the seeds' step functions on it,
     their mean and 95 % bootstrap band."""
@@ -46,8 +53,9 @@ def agent_curves(runs: pd.DataFrame) -> list[dict]:
         grid = np.unique(np.concatenate([[0.0, t_end], group.training_time.to_numpy()]))
         grid = grid[grid <= t_end]
         ys = np.stack([step_resample(r.training_time, r.eval_return, grid) for r in per])
-        mean, lo, hi = bootstrap_mean_ci(ys)
+        mean, lo, hi = STATISTICS[statistic](ys)
         curves.append({"task": task, "agent": agent, "n": len(per), "grid": grid, "runs": ys,
+                       "statistic": statistic,
                        "mean": mean, "lo": lo, "hi": hi,
                        "optimal": float(group.optimal_return.median())})
     return curves
@@ -98,25 +106,26 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
                 note = (f"axis cut at {Y_CUT:g} × optimum\n(lower, down to {lowest:.1f}:"
                         "\ngoal not yet reached)").replace("-", "\u2212")
                 ax.plot([], [], linestyle="none", label=note)
-        _finish(ax, "greedy evaluation return", task if len(tasks) > 1 else None)
+        _finish(ax, "greedy evaluation return", task if len(tasks) > 1 else None,
+                cs[0]["statistic"])
     if title:
         fig.suptitle(title, fontsize=8)
     return fig
 
 
-def _finish(ax, ylabel: str, title: str | None) -> None:
+def _finish(ax, ylabel: str, title: str | None, statistic: str = "mean") -> None:
     ax.set_xlabel("training time (s)")
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    _legend(ax)
+    _legend(ax, statistic)
 
 
-def _legend(ax) -> None:
+def _legend(ax, statistic: str = "mean") -> None:
     """Below the axes, so no curve is ever hidden behind it at column width."""
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=2, frameon=False,
-              title="mean over seeds, 95 % bootstrap CI", title_fontsize=7, handlelength=1.5,
-              columnspacing=1.2)
+              title=f"{statistic} over seeds, 95 % bootstrap CI", title_fontsize=7,
+              handlelength=1.5, columnspacing=1.2)
 
 
 def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
@@ -141,16 +150,17 @@ def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
                     ha="left", fontsize=6.5, color="0.4")
         ax.set_yscale("log")
         ax.set_xlim(0, max(c["grid"][-1] for c in cs))
-        _finish(ax, "gap to optimum (%)", task if len(tasks) > 1 else None)
+        _finish(ax, "gap to optimum (%)", task if len(tasks) > 1 else None,
+                cs[0]["statistic"])
     if title:
         fig.suptitle(title, fontsize=8)
     return fig
 
 
 def write_figures(runs: pd.DataFrame, out: Path, name: str,
-                  title: str | None = None) -> list[Path]:
+                  title: str | None = None, statistic: str = "mean") -> list[Path]:
     """<name>.png/.pdf (return) and <name>_gap.png/.pdf (log gap) in out."""
-    curves = agent_curves(runs)
+    curves = agent_curves(runs, statistic)
     written = []
     with rc_context(STYLE):
         for stem, make in ((name, curves_figure), (f"{name}_gap", gap_figure)):

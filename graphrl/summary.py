@@ -105,6 +105,20 @@ def bootstrap_mean_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: flo
     return mean.reshape(shape), lo.reshape(shape), hi.reshape(shape)
 
 
+def bootstrap_median_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
+                        seed: int = BOOTSTRAP_SEED):
+    """As `bootstrap_mean_ci`, for the median: robust to a seed that never reaches the goal."""
+    values = np.asarray(values, dtype=float)
+    n = values.shape[0]
+    flat = values.reshape(n, -1)
+    idx = np.random.default_rng(seed).integers(0, n, size=(n_resamples, n))
+    medians = np.median(flat[idx], axis=1)
+    alpha = (1.0 - level) / 2.0
+    lo, hi = np.quantile(medians, [alpha, 1.0 - alpha], axis=0)
+    shape = values.shape[1:]
+    return np.median(flat, axis=0).reshape(shape), lo.reshape(shape), hi.reshape(shape)
+
+
 def _fmt(v, digits: int) -> str:
     return "—" if v is None or np.isnan(v) else f"{v:.{digits}f}"
 
@@ -141,7 +155,7 @@ def seed_table(runs: pd.DataFrame) -> str:
                      f"{g.wall_time.median():.1f} |")
     lines.append("\ntime columns of the median rows: median over the seeds that got there "
                  "(k/n of them)")
-    lines.append(f"optimal return (fast marching): {table.optimal_return.iloc[0]:.4f}")
+    lines.append(f"optimal return (oracle): {table.optimal_return.iloc[0]:.4f}")
     return "\n".join(lines)
 
 
@@ -185,7 +199,7 @@ def summary_markdown(summary: pd.DataFrame) -> str:
         lines.append("| " + " | ".join(cells) + " |")
     optima = ", ".join(f"{t} {o:.4f}" for t, o in
                        summary.groupby("task").optimal_return.first().items())
-    lines += ["", f"optimal return (fast marching): {optima}. CI: percentile bootstrap over "
+    lines += ["", f"optimal return (oracle): {optima}. CI: percentile bootstrap over "
               f"seeds ({BOOTSTRAP_RESAMPLES} resamples); gap of the mean final return; times: "
               "first evaluation within the gap, median over the seeds that got there (k/n); "
               "nodes at the end and wall time: medians."]

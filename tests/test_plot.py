@@ -111,6 +111,25 @@ def test_bootstrap_ci_identical_seeds_zero_width():
     assert (lo1, hi1) == bootstrap_mean_ci([1.0, 2.0, 3.0, 4.0])[1:]  # reproducible
 
 
+def test_bootstrap_median_ignores_one_failed_seed():
+    from graphrl.summary import bootstrap_median_ci
+
+    finals = np.array([-1.40, -1.41, -1.39, -1.42, -1.40, -1.38, -1.43, -1.41, -1.39, -30.0])
+    med, lo, hi = bootstrap_median_ci(finals)
+    assert med == pytest.approx(-1.405) and lo <= med <= hi
+    assert lo > -1.5                                   # one failure of ten does not move it
+    assert bootstrap_mean_ci(finals)[0] < -4           # the mean is dragged by the failure
+    np.testing.assert_array_equal(bootstrap_median_ci(np.full((6, 3), 2.0))[1], 2.0)
+
+
+def test_plot_statistic_must_be_mean_or_median(sweep, tmp_path):
+    proc = graphrl("plot", str(sweep), "--out", str(tmp_path / "figs"), "--statistic", "mode",
+                   cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().startswith("error:") and "mode" in proc.stderr
+    assert not (tmp_path / "figs").exists()
+
+
 def test_seed_table_median_row_says_how_many_got_there(sweep):
     table = seed_table(collect_runs([sweep]))
     graph = next(line for line in table.splitlines() if line.startswith("| **puddle** | **graph"))
