@@ -50,7 +50,7 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
     for a, b in zip(w[:-1], w[1:], strict=True):
         length = float(np.linalg.norm(b - a))
         # the oracle may drive the hidden world directly: full speed along the segment
-        reward += world._hold((b - a) * (prior.v_max / length), length / prior.v_max)
+        reward += world.hold((b - a) * (prior.v_max / length), length / prior.v_max)
         if not np.allclose(world.state, b, atol=1e-9):
             return float("-inf"), len(w)
     return (reward if bool(prior.in_goal(world.state)) else float("-inf")), len(w)

@@ -39,6 +39,7 @@ import skfmm
 
 __all__ = [
     "OracleSolution",
+    "PointFn",
     "grid_shape_for_resolution",
     "interpolate",
     "oracle_return",

@@ -12,11 +12,11 @@ on the grid it started from once the refinement has converged.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
-PointFn = Callable[[np.ndarray], np.ndarray]
+from graphrl.oracle_fmm import PointFn
 
 
 def descend(T: np.ndarray, axes: Sequence[np.ndarray], start: np.ndarray) -> np.ndarray:

@@ -153,7 +153,7 @@ class HiddenEnvironment:
         self.state = np.array(self.start, dtype=float)
         return self.state.copy()
 
-    def _hold(self, u: np.ndarray, dt: float) -> float:
+    def hold(self, u: np.ndarray, dt: float) -> float:
         """Hold u for dt seconds from the current state; returns the reward."""
         speed = float(np.linalg.norm(u))
         n = max(1, int(np.ceil(dt * max(speed, 1e-12) / self.substep)))
@@ -164,7 +164,7 @@ class HiddenEnvironment:
         return -float(np.sum(cost[1:] + cost[:-1]) * (dt / n) / 2)
 
     def wait(self, duration: float) -> Transition:
-        reward = self._hold(np.zeros_like(self.state), float(duration)) if duration > 0 else 0.0
+        reward = self.hold(np.zeros_like(self.state), float(duration)) if duration > 0 else 0.0
         return Transition(self.state.copy(), reward, float(max(duration, 0.0)))
 
     def execute(self, controller: StraightLineController, target: np.ndarray,
@@ -192,7 +192,7 @@ class HiddenEnvironment:
             u = controller.command(self.state, x_start, target, dt)
             if self.velocity_noise > 0.0:
                 u = u + self.rng.normal(0.0, self.velocity_noise * np.linalg.norm(u), u.shape)
-            reward += self._hold(u, dt)
+            reward += self.hold(u, dt)
             t += dt
             steps += 1
             if np.linalg.norm(self.state - target) <= controller.delta:

@@ -73,10 +73,10 @@ class GraphAgent:
         self.dead_ends = np.zeros((0, prior.dim))
         self._dead_tree: cKDTree | None = None
         # where a move was blocked at once, and its direction (see _blocked_cone)
-        self._node_v_hat = np.zeros(0)
         self.blocked_from = np.zeros((0, prior.dim))
         self.blocked_dir = np.zeros((0, prior.dim))
         self._blocked_tree: cKDTree | None = None
+        self._node_v_hat = np.zeros(0)  # V̂ at each node, computed once (see _add_node)
         # V and V^exp: cost-to-go over every edge (optimistic ones included)
         self.V = PrioritizedSweeping(self._succ_all, self._pred_all)
         # V^exp: the same edges, but none out of a goal node, where every episode ends
@@ -227,6 +227,7 @@ class GraphAgent:
         length = np.linalg.norm(step, axis=1, keepdims=True)
         cos = (step / np.maximum(length, 1e-12)) @ self.blocked_dir[near].T
         return np.max(cos, axis=1) > np.cos(np.radians(self.p.dead_end_angle))
+
     def _shortcut_candidates(self, x: int) -> np.ndarray:
         """Candidates between x's successor on the best path and the chord that skips it.
 
