@@ -15,7 +15,7 @@ from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 
-from graphrl.app import CONF_DIR, run_train
+from graphrl.app.main import CONF_DIR, run_train
 
 
 def main(n: int) -> None:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 
-from graphrl.app import CONF_DIR  # registers the structured-config schemas
+from graphrl.app.main import CONF_DIR  # registers the structured-config schemas
 
 # tests use a coarse oracle grid: the fine one is for real runs (and is cached there)
 FAST = ["oracle.resolutions=[101,201]", "progress=false"]
@@ -24,7 +24,7 @@ def compose_cfg(tmp_path):
 
 @pytest.fixture
 def puddle_task(compose_cfg):
-    from graphrl.app import build_run_task
+    from graphrl.app.main import build_run_task
 
     return build_run_task(compose_cfg())
 

@@ -17,7 +17,7 @@ from worlds import HiddenWallWorld
 from graphrl.agents import make_agent
 from graphrl.agents.graph.agent import Action
 from graphrl.agents.graph.exploration import EDGE, shortcut_points
-from graphrl.app import plain
+from graphrl.app.main import plain
 from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment
 from graphrl.tasks.puddle import Puddle
 from graphrl.tasks.registry import Task
@@ -149,7 +149,7 @@ def test_agent_cannot_see_puddles_or_reward(compose_cfg, puddle_task):
 
 def test_agent_package_imports_no_hidden_task_module():
     hidden = {"graphrl.tasks.puddle", "graphrl.tasks.registry", "graphrl.oracle",
-              "graphrl.oracle_fmm"}
+              "graphrl.oracle.fmm"}
     for path in Path("graphrl/agents").rglob("*.py"):
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
@@ -187,7 +187,7 @@ def test_blind_agent_learns_the_same_from_identical_observations(compose_cfg, pu
 def test_policy_steps_into_the_goal_from_a_goal_node_just_outside(puddle_task):
     """Under noise the controller can stop within δ of a goal node but outside the region;
     the greedy policy must then move into the region, not stall at 'already there'."""
-    from graphrl.agents.policy import GreedyGraphPolicy
+    from graphrl.agents.common.policy import GreedyGraphPolicy
 
     prior = puddle_task.prior
     pos = np.array([[0.85, 0.95], [0.901, 1.0]])           # node 1 is in the goal (x+y >= 1.9)
@@ -318,7 +318,7 @@ def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
     ("agent.shortcut_candidates=-1", "agent.shortcut_candidates=-1"),
 ])
 def test_shortcut_config_errors_name_the_key(compose_cfg, override, needle):
-    from graphrl.app import check_config
+    from graphrl.app.main import check_config
     from graphrl.tasks.base import ConfigError
     with pytest.raises(ConfigError, match=needle):
         check_config(compose_cfg(override))

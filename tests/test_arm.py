@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graphrl.app import build_run_task
-from graphrl.oracle_fmm import grid_shape_for_resolution, interpolate, solve_time_to_goal
+from graphrl.app.main import build_run_task
+from graphrl.oracle.fmm import grid_shape_for_resolution, interpolate, solve_time_to_goal
 from graphrl.tasks.arm import (
     ArmBody,
     TipDisk,
@@ -161,8 +161,8 @@ def test_bad_arm_config_names_the_value(compose_cfg, override, fragment):
 
 
 def test_arm_run_end_to_end_and_figure_4(compose_cfg, tmp_path):
-    from graphrl.app import run_train
-    from graphrl.graph_plots import write_graph_figure
+    from graphrl.analysis.graph_plots import write_graph_figure
+    from graphrl.app.main import run_train
 
     cfg = compose_cfg("task=arm3", "agent=graph_arm", "schedule=arm",
                       "train.max_training_time=60", "oracle.resolutions=[41,61]")

@@ -13,13 +13,12 @@ import pytest
 from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent, make_policy
-from graphrl.agents.grid import UniformGrid, headings, neighbour_offsets
-from graphrl.agents.ps import PrioritizedSweepingAgent, PSParams
-from graphrl.agents.tiles import TileCoder
-from graphrl.agents.uniform import UniformGraphAgent, UniformParams
-from graphrl.app import build_run_task, check_config, plain
-from graphrl.experiment import Budget, rollout, train
-from graphrl.results import METRICS_SCHEMA
+from graphrl.agents.baselines.ps import PrioritizedSweepingAgent, PSParams
+from graphrl.agents.baselines.tiles import TileCoder
+from graphrl.agents.baselines.uniform import UniformGraphAgent, UniformParams
+from graphrl.agents.common.grid import UniformGrid, headings, neighbour_offsets
+from graphrl.analysis.results import METRICS_SCHEMA
+from graphrl.app.main import build_run_task, check_config, plain
 from graphrl.tasks.base import (
     ConfigError,
     EnvironmentInterface,
@@ -29,6 +28,7 @@ from graphrl.tasks.base import (
 )
 from graphrl.tasks.goals import Box, HalfPlane
 from graphrl.tasks.registry import Task
+from graphrl.training import Budget, rollout, train
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
 # puddle with no puddles and the goal x >= 0.5: 0.25 s straight ahead of the start

@@ -11,7 +11,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from graphrl.app import run_train
+from graphrl.app.main import run_train
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
 

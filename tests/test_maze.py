@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from graphrl import oracle
-from graphrl.app import build_run_task
+from graphrl.app.main import build_run_task
 from graphrl.tasks.puddle import segment_distance
 
 

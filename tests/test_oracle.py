@@ -1,4 +1,4 @@
-"""Tests for the fast-marching oracle (graphrl.oracle_fmm) against closed-form answers."""
+"""Tests for the fast-marching oracle (graphrl.oracle.fmm) against closed-form answers."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from graphrl.oracle_fmm import (
+from graphrl.oracle.fmm import (
     OracleSolution,
     grid_shape_for_resolution,
     interpolate,

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from graphrl.oracle_fmm import grid_shape_for_resolution, solve_time_to_goal
-from graphrl.oracle_path import descend, refine, resample, segment_costs
+from graphrl.oracle.fmm import grid_shape_for_resolution, solve_time_to_goal
+from graphrl.oracle.path import descend, refine, resample, segment_costs
 
 LO, HI = np.zeros(2), np.ones(2)
 START = np.array([0.1, 0.5])

@@ -12,9 +12,9 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from graphrl.plots import step_resample
-from graphrl.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, metrics_table, write_table
-from graphrl.summary import bootstrap_mean_ci, collect_runs, seed_table
+from graphrl.analysis.plots import step_resample
+from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, metrics_table, write_table
+from graphrl.analysis.summary import bootstrap_mean_ci, collect_runs, seed_table
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
 OPT = -1.2
@@ -112,7 +112,7 @@ def test_bootstrap_ci_identical_seeds_zero_width():
 
 
 def test_bootstrap_median_ignores_one_failed_seed():
-    from graphrl.summary import bootstrap_median_ci
+    from graphrl.analysis.summary import bootstrap_median_ci
 
     finals = np.array([-1.40, -1.41, -1.39, -1.42, -1.40, -1.38, -1.43, -1.41, -1.39, -30.0])
     med, lo, hi = bootstrap_median_ci(finals)
@@ -145,7 +145,7 @@ def test_collected_frame_has_run_dirs(sweep):
 
 
 def test_graph_snapshots_and_figure(compose_cfg, tmp_path):
-    from graphrl.app import run_train
+    from graphrl.app.main import run_train
 
     run_dir = tmp_path / "run"
     run_train(compose_cfg("train.max_training_time=80", "snapshots.times=[10]",

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from graphrl.app import CONF_DIR, build_run_task, check_config, run_train
+from graphrl.app.main import CONF_DIR, build_run_task, check_config, run_train
 
 EXPERIMENTS = sorted(p.stem for p in (Path(CONF_DIR) / "experiment").glob("*.yaml"))
 

@@ -31,17 +31,17 @@ def make_agent(agent: Mapping[str, Any], schedule: Mapping[str, Any], prior: Pri
         from graphrl.agents.graph.config import graph_params
 
         return GraphAgent(prior, graph_params(agent, schedule), rng)
-    from graphrl.agents import params
+    from graphrl.agents.baselines import params
 
     if kind == "ps":
-        from graphrl.agents.ps import PrioritizedSweepingAgent
+        from graphrl.agents.baselines.ps import PrioritizedSweepingAgent
 
         return PrioritizedSweepingAgent(prior, params.ps_params(agent), rng)
     if kind == "uniform":
-        from graphrl.agents.uniform import UniformGraphAgent
+        from graphrl.agents.baselines.uniform import UniformGraphAgent
 
         return UniformGraphAgent(prior, params.uniform_params(agent), rng)
-    from graphrl.agents.td import SarsaLambdaAgent
+    from graphrl.agents.baselines.td import SarsaLambdaAgent
 
     return SarsaLambdaAgent(prior, params.td_params(agent), rng)
 
@@ -59,15 +59,15 @@ def make_policy(agent: Mapping[str, Any], tables: Mapping[str, pa.Table], prior:
         raise ConfigError(f"agent.kind={kind!r} needs the table(s) {', '.join(missing)}, "
                           "which the run did not write")
     if kind in ("graph", "uniform"):
-        from graphrl.agents.policy import GreedyGraphPolicy
+        from graphrl.agents.common.policy import GreedyGraphPolicy
 
         return GreedyGraphPolicy.from_tables(dict(tables), prior)
-    from graphrl.agents import params
+    from graphrl.agents.baselines import params
 
     if kind == "ps":
-        from graphrl.agents.ps import policy_from_tables
+        from graphrl.agents.baselines.ps import policy_from_tables
 
         return policy_from_tables(dict(tables), prior, params.ps_params(agent))
-    from graphrl.agents.td import policy_from_tables as td_policy
+    from graphrl.agents.baselines.td import policy_from_tables as td_policy
 
     return td_policy(dict(tables), prior, params.td_params(agent))

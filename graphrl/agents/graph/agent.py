@@ -13,6 +13,9 @@ import numpy as np
 import pyarrow as pa
 from scipy.spatial import cKDTree
 
+from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
+from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.agents.graph.exploration import (
     EDGE,
     NODE,
@@ -20,11 +23,8 @@ from graphrl.agents.graph.exploration import (
     local_gp,
     shortcut_points,
 )
-from graphrl.agents.graph.graph import StateGraph
 from graphrl.agents.graph.planning import PrioritizedSweeping
-from graphrl.agents.policy import GreedyGraphPolicy, graph_tables
-from graphrl.agents.stats import EpisodeStats, EpisodeTally
-from graphrl.schedules import Schedule
+from graphrl.agents.graph.schedule import Schedule
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
 
 

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from graphrl.agents.graph.agent import GraphAgentParams
-from graphrl.schedules import Schedule
+from graphrl.agents.graph.schedule import Schedule
 from graphrl.tasks.base import ConfigError
 
 

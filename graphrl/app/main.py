@@ -18,13 +18,13 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from graphrl import oracle as oracle_lib
-from graphrl import schema
 from graphrl.agents import POLICY_TABLES, agent_kind, make_agent, make_policy
-from graphrl.experiment import Budget, Rollout, rollout, train
-from graphrl.results import metrics_table, write_json, write_table
-from graphrl.summary import gap_percent_of
+from graphrl.analysis.results import metrics_table, write_json, write_table
+from graphrl.analysis.summary import gap_percent_of
+from graphrl.app import schema
 from graphrl.tasks.base import ConfigError
 from graphrl.tasks.registry import Task, build_task
+from graphrl.training import Budget, Rollout, rollout, train
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 

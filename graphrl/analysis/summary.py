@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from graphrl.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, read_metrics
+from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, read_metrics
 
 # "time to within x % of the optimum" is reported for these gaps
 GAP_THRESHOLDS = (10.0, 5.0, 2.0)

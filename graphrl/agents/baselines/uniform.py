@@ -27,9 +27,9 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from graphrl.agents.graph.graph import StateGraph
-from graphrl.agents.policy import GreedyGraphPolicy, graph_tables
-from graphrl.agents.stats import EpisodeStats, EpisodeTally
+from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
+from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
 
 

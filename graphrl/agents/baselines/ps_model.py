@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pyarrow as pa
 
-from graphrl.agents.grid import UniformGrid
+from graphrl.agents.common.grid import UniformGrid
 
 GOAL_CELL = -1  # `next_cell` in the saved table: the transition ended in the goal region
 

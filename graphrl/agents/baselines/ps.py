@@ -28,9 +28,9 @@ import pyarrow as pa
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from graphrl.agents.grid import UniformGrid
-from graphrl.agents.ps_model import GOAL_CELL, GridModel
-from graphrl.agents.stats import EpisodeStats, EpisodeTally
+from graphrl.agents.baselines.ps_model import GOAL_CELL, GridModel
+from graphrl.agents.common.grid import UniformGrid
+from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.tasks.base import EnvironmentInterface, Prior
 
 _TIE = 1e-12  # relative tolerance under which two action values count as tied

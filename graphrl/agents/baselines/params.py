@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from graphrl.agents.ps import PSParams
-from graphrl.agents.td import TDParams
-from graphrl.agents.uniform import UniformParams
+from graphrl.agents.baselines.ps import PSParams
+from graphrl.agents.baselines.td import TDParams
+from graphrl.agents.baselines.uniform import UniformParams
 from graphrl.tasks.base import ConfigError
 
 

@@ -41,7 +41,7 @@ def precheck(config_name: str, args: list[str]) -> None:
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    from graphrl.app import CONF_DIR, check_config, run_oracle  # noqa: F401 (registers schemas)
+    from graphrl.app.main import CONF_DIR, check_config, run_oracle  # noqa: F401 (registers schemas)
     from graphrl.tasks.base import ConfigError
 
     if any(a in ("--help", "-h", "--hydra-help", "--info", "-i") for a in args):
@@ -60,7 +60,7 @@ def precheck(config_name: str, args: list[str]) -> None:
         if config_name == "train":
             check_config(cfg)
         else:
-            from graphrl.app import build_run_task
+            from graphrl.app.main import build_run_task
             build_run_task(cfg)
     except ConfigError as err:
         fail(str(err))
@@ -94,7 +94,7 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
 def train(ctx: typer.Context) -> None:
     """Train an agent on a task: `graphrl train task=puddle seed=3` (Hydra overrides, -m sweeps)."""
     precheck("train", list(ctx.args))
-    from graphrl.app import train_main
+    from graphrl.app.main import train_main
 
     _hand_to_hydra(train_main, "train", list(ctx.args))
 
@@ -103,7 +103,7 @@ def train(ctx: typer.Context) -> None:
 def oracle(ctx: typer.Context) -> None:
     """Optimal return of a task by second-order fast marching, with a refinement check."""
     precheck("oracle", list(ctx.args))
-    from graphrl.app import oracle_main
+    from graphrl.app.main import oracle_main
 
     _hand_to_hydra(oracle_main, "oracle", list(ctx.args))
 
@@ -112,7 +112,7 @@ def oracle(ctx: typer.Context) -> None:
 def evaluate(run_dir: Annotated[Path, typer.Argument(
         help="A finished `graphrl train` run directory.")]) -> None:
     """Re-execute a finished run's greedy policy and print its return."""
-    from graphrl.app import evaluate_run
+    from graphrl.app.main import evaluate_run
     from graphrl.tasks.base import ConfigError
 
     if not run_dir.is_dir():
@@ -131,7 +131,7 @@ def evaluate(run_dir: Annotated[Path, typer.Argument(
 def summary(paths: Annotated[list[Path], typer.Argument(
         help="Run or sweep directories.")]) -> None:
     """Table of finished runs: final return, gap to the optimum, times to 5 % / 2 %, nodes."""
-    from graphrl.summary import collect_runs, seed_table
+    from graphrl.analysis.summary import collect_runs, seed_table
 
     for p in paths:
         if not p.exists():
@@ -161,9 +161,9 @@ def plot(
     for p in paths:
         if not p.exists():
             fail(f"path {str(p)!r} does not exist")
-    from graphrl.plots import write_figures
-    from graphrl.results import write_table, write_text
-    from graphrl.summary import (
+    from graphrl.analysis.plots import write_figures
+    from graphrl.analysis.results import write_table, write_text
+    from graphrl.analysis.summary import (
         agent_summary,
         collect_runs,
         collected_table,
@@ -180,8 +180,8 @@ def plot(
     figures = write_figures(runs, out, name, title, statistic)
     for p in paths:  # a run with graph snapshots also gets the Fig. 2 panels
         if (p / "snapshots").is_dir() and (p / "run.json").exists():
-            from graphrl.app import build_run_task, load_run
-            from graphrl.graph_plots import write_graph_figure
+            from graphrl.analysis.graph_plots import write_graph_figure
+            from graphrl.app.main import build_run_task, load_run
 
             cfg, meta = load_run(p)
             figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
@@ -203,7 +203,7 @@ def report(
     """Collect every experiment's summary table and figures into FIGURES/README.md."""
     if not figures.is_dir():
         fail(f"figures directory {str(figures)!r} does not exist")
-    from graphrl.results import write_text
+    from graphrl.analysis.results import write_text
 
     parts = ["# Every experiment's summary\n",
              "Written by `graphrl report` (`make figures`); each table is the final "

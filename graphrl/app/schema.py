@@ -1,4 +1,4 @@
-"""Config schemas as plain dataclasses (registered in Hydra's ConfigStore by `graphrl.app`).
+"""Config schemas as plain dataclasses (registered in Hydra's ConfigStore by `graphrl.app.main`).
 
 They make a mistyped key or a wrong type fail when the config is composed, naming the key.
 """

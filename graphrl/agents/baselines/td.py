@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 import pyarrow as pa
 
-from graphrl.agents.grid import headings
-from graphrl.agents.stats import EpisodeStats, EpisodeTally
-from graphrl.agents.tiles import TileCoder
+from graphrl.agents.baselines.tiles import TileCoder
+from graphrl.agents.common.grid import headings
+from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.tasks.base import EnvironmentInterface, Prior
 
 _TIE = 1e-12  # relative tolerance under which two action values count as tied

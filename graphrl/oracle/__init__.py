@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from graphrl.oracle_fmm import oracle_return
-from graphrl.oracle_path import descend, refine, resample
-from graphrl.results import write_json
+from graphrl.analysis.results import write_json
+from graphrl.oracle.fmm import oracle_return
+from graphrl.oracle.path import descend, refine, resample
 from graphrl.tasks.base import ConfigError
 from graphrl.tasks.registry import Task
 
@@ -32,7 +32,7 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
     """Return of the finest grid's path after refinement, executed in the hidden world.
 
     Only for tasks with obstacles, where fast marching converges at first order (see
-    `graphrl.oracle_path`). The path is replayed segment by segment at full speed; a replay
+    `graphrl.oracle.path`). The path is replayed segment by segment at full speed; a replay
     that ends in contact or outside the goal does not count (-inf).
     """
     prior = task.prior

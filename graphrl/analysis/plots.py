@@ -11,8 +11,8 @@ from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from graphrl.results import _atomic
-from graphrl.summary import (
+from graphrl.analysis.results import _atomic
+from graphrl.analysis.summary import (
     GAP_THRESHOLDS,
     bootstrap_mean_ci,
     bootstrap_median_ci,

@@ -15,7 +15,7 @@ from matplotlib import rc_context
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
-from graphrl.plots import STYLE, save_figure
+from graphrl.analysis.plots import STYLE, save_figure
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 
 
@@ -93,7 +93,7 @@ def write_graph_figure(task, run_dir: Path, out: Path, name: str,
     written = []
     with rc_context(STYLE):
         if task.prior.dim == 3:  # the arm: Fig. 4 instead of the graph over the plane
-            from graphrl.arm_plots import arm_figure
+            from graphrl.analysis.arm_plots import arm_figure
 
             fig = arm_figure(task, run_dir, title)
         else:

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from graphrl.oracle_fmm import PointFn
+from graphrl.oracle.fmm import PointFn
 
 
 def descend(T: np.ndarray, axes: Sequence[np.ndarray], start: np.ndarray) -> np.ndarray:
