@@ -10,6 +10,7 @@ from typing import Any, Protocol
 import numpy as np
 import pyarrow as pa
 
+from graphrl.params import at_least, positive
 from graphrl.tasks.base import EnvironmentInterface, Prior
 from graphrl.tasks.registry import Task
 
@@ -33,11 +34,18 @@ class Agent(Protocol):
 
 @dataclass(frozen=True)
 class Budget:
+    """A run's budget and evaluation (values and reasons: graphrl/conf/train.yaml, `train`)."""
+
     max_training_time: float  # seconds of agent movement during training
     max_episodes: int
     eval_every: int  # episodes between evaluations of the greedy policy
     # rollouts per evaluation: under noise a return is a random variable, so it is averaged
-    eval_rollouts: int = 1
+    eval_rollouts: int
+
+    def __post_init__(self) -> None:
+        positive(self, "max_training_time")
+        for key in ("max_episodes", "eval_every", "eval_rollouts"):
+            at_least(self, key, 1)
 
 
 @dataclass

@@ -319,6 +319,6 @@ def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
 ])
 def test_shortcut_config_errors_name_the_key(compose_cfg, override, needle):
     from graphrl.app.main import check_config
-    from graphrl.tasks.base import ConfigError
+    from graphrl.params import ConfigError
     with pytest.raises(ConfigError, match=needle):
         check_config(compose_cfg(override))

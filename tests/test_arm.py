@@ -16,9 +16,9 @@ from graphrl.tasks.arm import (
     segments_meet_rectangles,
     stability_cost_rate,
 )
-from graphrl.tasks.base import ConfigError
+from graphrl.params import ConfigError
 
-BODY = ArmBody()
+BODY = ArmBody((0.5, 0.5, 0.2), (0.2, 0.1, 0.05), 1.0)  # the paper's arm
 HALF_PI = np.pi / 2
 
 

@@ -41,8 +41,9 @@ def precheck(config_name: str, args: list[str]) -> None:
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    from graphrl.app.main import CONF_DIR, check_config, run_oracle  # noqa: F401 (registers schemas)
-    from graphrl.tasks.base import ConfigError
+    from graphrl.app.config import CONF_DIR  # registers the schemas
+    from graphrl.app.main import build_run_task, check_config
+    from graphrl.params import ConfigError
 
     if any(a in ("--help", "-h", "--hydra-help", "--info", "-i") for a in args):
         return
@@ -60,7 +61,6 @@ def precheck(config_name: str, args: list[str]) -> None:
         if config_name == "train":
             check_config(cfg)
         else:
-            from graphrl.app.main import build_run_task
             build_run_task(cfg)
     except ConfigError as err:
         fail(str(err))
@@ -113,7 +113,7 @@ def evaluate(run_dir: Annotated[Path, typer.Argument(
         help="A finished `graphrl train` run directory.")]) -> None:
     """Re-execute a finished run's greedy policy and print its return."""
     from graphrl.app.main import evaluate_run
-    from graphrl.tasks.base import ConfigError
+    from graphrl.params import ConfigError
 
     if not run_dir.is_dir():
         fail(f"run directory {str(run_dir)!r} does not exist")

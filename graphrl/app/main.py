@@ -13,40 +13,21 @@ from typing import Any
 
 import hydra
 import numpy as np
-from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from graphrl import oracle as oracle_lib
-from graphrl.agents import POLICY_TABLES, agent_kind, make_agent, make_policy
+from graphrl.agents import agent_kind, make_agent, make_policy
 from graphrl.analysis.results import metrics_table, write_json, write_table
 from graphrl.analysis.summary import gap_percent_of
-from graphrl.app import schema
-from graphrl.tasks.base import ConfigError
+from graphrl.app import config
+from graphrl.app.config import CONF_DIR, plain
+from graphrl.params import ConfigError
 from graphrl.tasks.registry import Task, build_task
-from graphrl.training import Budget, Rollout, rollout, train
-
-CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
-
-_cs = ConfigStore.instance()
-_cs.store(name="train_schema", node=schema.TrainConfig)
-_cs.store(name="oracle_schema", node=schema.OracleRunConfig)
-_cs.store(group="task", name="puddle_schema", node=schema.PuddleTaskConfig)
-_cs.store(group="task", name="arm_schema", node=schema.ArmTaskConfig)
-_cs.store(group="agent", name="graph_schema", node=schema.GraphAgentConfig)
-_cs.store(group="agent", name="ps_schema", node=schema.PSAgentConfig)
-_cs.store(group="agent", name="uniform_schema", node=schema.UniformAgentConfig)
-_cs.store(group="agent", name="td_schema", node=schema.TDAgentConfig)
-_cs.store(group="controller", name="controller_schema", node=schema.ControllerConfig)
-_cs.store(group="schedule", name="schedule_schema", node=schema.ExplorationSchedules)
-_cs.store(group="variant", name="variant_schema", node=schema.VariantConfig)
+from graphrl.training import Rollout, rollout, train
 
 # files of a run directory that are not agent tables (every other *.parquet is one)
 RUN_FILES = ("metrics", "best_path")
-
-
-def plain(cfg: DictConfig | Any) -> Any:
-    return OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else cfg
 
 
 def _choice(group: str, default: str) -> str:
@@ -61,32 +42,36 @@ def _origin() -> Path:
 
 
 def build_run_task(cfg: DictConfig, label: str | None = None) -> Task:
-    spec = dict(plain(cfg.task), name=label or _choice("task", "puddle"))
-    return build_task(spec, plain(cfg.controller), plain(cfg.get("variant") or {}))
+    return build_task(config.task_params(cfg), config.controller_params(cfg),
+                      config.variant_params(cfg), label or _choice("task", "puddle"))
+
+
+# task keys that do not change the optimum (the grids are part of the cache key anyway)
+_NOT_IN_SPEC = ("kind", "oracle_grids")
 
 
 def task_spec(cfg: DictConfig) -> dict:
     """What the optimum depends on: the task and the hidden-side variant."""
-    return {"task": plain(cfg.task),
-            "velocity_noise": float((cfg.get("variant") or {}).get("velocity_noise", 0.0))}
+    task = {k: v for k, v in plain(cfg.task).items() if k not in _NOT_IN_SPEC}
+    return {"task": task, "velocity_noise": config.variant_params(cfg).velocity_noise}
 
 
 def optimal_return(cfg: DictConfig, task: Task) -> dict:
-    cache = Path(cfg.oracle.cache_dir)
+    oracle = config.oracle_config(cfg)
+    cache = Path(oracle.cache_dir)
     if not cache.is_absolute():
         cache = _origin() / cache
-    resolutions = cfg.oracle.resolutions or task.oracle_resolutions
+    resolutions = oracle.resolutions or task.oracle_resolutions
     return oracle_lib.cached(task, task_spec(cfg), cache, tuple(resolutions))
 
 
 def check_config(cfg: DictConfig) -> None:
-    """Build everything a run needs, so range errors surface before any work is done."""
-    task = build_run_task(cfg)
-    rng = np.random.default_rng(int(cfg.seed))
-    make_agent(plain(cfg.agent), plain(cfg.schedule), task.prior, rng)
-    for key in ("max_training_time", "max_episodes", "eval_every", "eval_rollouts"):
-        if not float(cfg.train[key]) > 0:
-            raise ConfigError(f"train.{key}={cfg.train[key]} is out of range: must be > 0")
+    """Build everything a run needs, so errors surface before any work is done."""
+    build_run_task(cfg)
+    config.agent_params(cfg)
+    config.budget(cfg)
+    config.oracle_config(cfg)
+    config.snapshot_config(cfg)
 
 
 @dataclass
@@ -141,23 +126,23 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     out.mkdir(parents=True, exist_ok=True)
     check_config(cfg)
     task = build_run_task(cfg)
+    params = config.agent_params(cfg)
     seed = int(cfg.seed)
     agent_rng, run_rng = np.random.default_rng(seed).spawn(2)
-    agent = make_agent(plain(cfg.agent), plain(cfg.schedule), task.prior, agent_rng)
+    agent = make_agent(params, task.prior, agent_rng)
     oracle = optimal_return(cfg, task)
-    budget = Budget(float(cfg.train.max_training_time), int(cfg.train.max_episodes),
-                    int(cfg.train.eval_every), int(cfg.train.eval_rollouts))
-    variant = str((cfg.get("variant") or {}).get("name", "none"))
+    budget = config.budget(cfg)
+    variant = config.variant_params(cfg).name
     # one curve per agent preset and variant: "graph", "graph+noise", ...
-    label = str(cfg.agent.name) if variant == "none" else f"{cfg.agent.name}+{variant}"
+    label = params.name if variant == "none" else f"{params.name}+{variant}"
     bar = _ProgressBar(bool(cfg.progress) and sys.stderr.isatty(), budget.max_training_time,
                        f"{task.name}/{label} seed {seed}")
     wall0 = time.perf_counter()
     try:
-        snaps = cfg.get("snapshots") or {}
+        snaps = config.snapshot_config(cfg)
 
         def save_snapshot(name: str, path: Rollout) -> None:
-            if name == "final" or (name == "first_goal" and not snaps.get("first_goal")):
+            if name == "final" or (name == "first_goal" and not snaps.first_goal):
                 return  # the final graph is the run's own tables
             for key, table in agent.tables().items():
                 write_table(table, out / "snapshots" / name / f"{key}.parquet")
@@ -169,7 +154,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
         result = train(task, agent, budget, seed, run_rng, oracle["optimal_return"], label,
                        on_eval=lambda row: bar.update(agent, row),
                        on_episode=lambda: bar.update(agent),
-                       snapshot_times=list(snaps.get("times") or []),
+                       snapshot_times=list(snaps.times),
                        on_snapshot=save_snapshot)
     finally:
         bar.close()
@@ -209,6 +194,25 @@ def run_oracle(cfg: DictConfig, output_dir: str | Path) -> dict:
     return result
 
 
+# Runs written before the schedules moved into the graph agent's config and the tasks
+# named their kind and oracle grids: what those runs used, so they still load.
+_OLD_TASK_KINDS = (("puddles", "puddle", [501, 1001, 2001]), ("obstacles", "arm3", [161, 241, 321]))
+
+
+def _upgrade(cfg: DictConfig) -> DictConfig:
+    cfg = OmegaConf.create(plain(cfg))
+    if "schedule" in cfg:
+        if cfg.agent.get("kind") == "graph":
+            cfg.agent.schedule = cfg.schedule
+        del cfg["schedule"]
+    cfg.controller.pop("name", None)
+    for marker, kind, grids in _OLD_TASK_KINDS:
+        if marker in cfg.task and "kind" not in cfg.task:
+            cfg.task.kind = kind
+            cfg.task.setdefault("oracle_grids", grids)
+    return cfg
+
+
 def load_run(run_dir: Path) -> tuple[DictConfig, dict]:
     run_dir = Path(run_dir)
     cfg_path, meta_path = run_dir / ".hydra" / "config.yaml", run_dir / "run.json"
@@ -219,7 +223,8 @@ def load_run(run_dir: Path) -> tuple[DictConfig, dict]:
     # Hydra's snapshot when the run came through `graphrl train`; run.json keeps the same
     # config for runs made by calling run_train directly
     cfg = OmegaConf.load(cfg_path) if cfg_path.exists() else OmegaConf.create(meta["config"])
-    for stem in POLICY_TABLES[agent_kind(plain(cfg.agent))]:
+    cfg = _upgrade(cfg)
+    for stem in agent_kind(config.agent_params(cfg)).tables:
         if not (run_dir / f"{stem}.parquet").exists():
             raise ConfigError(f"run directory {str(run_dir)!r} is not a finished graphrl run "
                               f"(missing {stem}.parquet)")
@@ -234,7 +239,7 @@ def evaluate_run(run_dir: Path) -> tuple[Rollout, dict]:
     task = build_run_task(cfg, label=meta["task"])
     tables = {p.stem: pq.read_table(p) for p in sorted(Path(run_dir).glob("*.parquet"))
               if p.stem not in RUN_FILES}
-    policy = make_policy(plain(cfg.agent), tables, task.prior)
+    policy = make_policy(config.agent_params(cfg), tables, task.prior)
     _, run_rng = np.random.default_rng(int(cfg.seed)).spawn(2)
     _, eval_rng = run_rng.spawn(2)
     env = task.environment(eval_rng)

@@ -1,14 +1,9 @@
-# graphrl oracle: the optimal return of a task by second-order fast marching.
+# graphrl oracle: the optimal return of a task by second-order fast marching. It takes the
+# same overrides as `graphrl train` (task, variant, experiment, ...) and computes the
+# optimum that run would be measured against; the agent part of the config is not used.
 defaults:
-  - oracle_schema
-  - task: puddle
-  - controller: straight
+  - train
   - _self_
-  - variant: none
-
-oracle:
-  resolutions: null   # null: the task's default grids (see train.yaml)
-  cache_dir: outputs/.cache/oracle
 
 hydra:
   job:

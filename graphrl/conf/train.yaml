@@ -2,10 +2,11 @@
 # command line (`graphrl train task.penalty=200 seed=3`); `-m` sweeps.
 defaults:
   - train_schema
-  - task: puddle
   - agent: graph
+  # after the agent: a task may choose the agent that suits its scale (task/arm3.yaml);
+  # the command line still wins (`task=arm3 agent=ps_arm_fine`)
+  - task: puddle
   - controller: straight
-  - schedule: default
   - _self_
   # a variant (conf/variant/, `# @package _global_`) may also set the controller and the
   # evaluation, so it comes after this file's own values
@@ -24,7 +25,7 @@ train:
   eval_rollouts: 1   # averaged rollouts per evaluation (the noise experiment uses more)
 oracle:
   # grid points on the longest side, coarse to fine (the finest two are compared);
-  # null: the task's default (2-D: 501, 1001, 2001; arm3: 161, 241, 321)
+  # null: the task's own `oracle_grids`
   resolutions: null
   cache_dir: outputs/.cache/oracle  # relative to the directory graphrl was started from
 snapshots:            # save the graph during training (Fig. 2): at these training times,

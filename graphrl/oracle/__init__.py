@@ -16,7 +16,7 @@ import numpy as np
 from graphrl.analysis.results import write_json
 from graphrl.oracle.fmm import oracle_return
 from graphrl.oracle.path import descend, refine, resample
-from graphrl.tasks.base import ConfigError
+from graphrl.params import ConfigError
 from graphrl.tasks.registry import Task
 
 DEFAULT_RESOLUTIONS = (501, 1001, 2001)

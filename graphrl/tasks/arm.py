@@ -14,17 +14,84 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from graphrl.params import ConfigError, positive, vector
 from graphrl.tasks.base import HiddenEnvironment
 from graphrl.tasks.goals import GoalRegion
+
+
+@dataclass(frozen=True)
+class RectangleParams:
+    """An axis-aligned obstacle [lo, hi] in the plane."""
+
+    lo: list[float]
+    hi: list[float]
+
+    def __post_init__(self) -> None:
+        vector(self, "lo", 2)
+        vector(self, "hi", 2)
+        if any(a > b for a, b in zip(self.lo, self.hi, strict=True)):
+            raise ConfigError("", f"lo={self.lo} must be <= hi={self.hi} in every axis")
+
+
+@dataclass(frozen=True)
+class TipGoalParams:
+    """The tip's goal disk in the plane."""
+
+    center: list[float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        vector(self, "center", 2)
+        positive(self, "radius")
+
+
+@dataclass(frozen=True)
+class ArmTaskParams:
+    """The planar 3-link arm (tasks.md `arm3`): every constant of the spec is a key; the
+    values and the chosen layout are in graphrl/conf/task/arm3.yaml."""
+
+    start: list[float]
+    goal: TipGoalParams
+    obstacles: list[RectangleParams]
+    link_lengths: list[float]   # upper arm, fore arm, hand (m)
+    link_masses: list[float]    # each at its link's midpoint (kg)
+    body_mass: float            # point mass at the origin (kg)
+    joint_lo: list[float]
+    joint_hi: list[float]
+    neutral: list[float]        # half-widths of the CoM's neutral zone (m)
+    support: list[float]        # half-widths of the support polygon (m)
+    stability_weight: float
+    v_max: float                # rad/s, on the Euclidean norm of q̇
+    max_episode_time: float
+    oracle_grids: list[int]     # the oracle's 3-D grids (points on the longest side)
+    kind: str = "arm3"
+
+    def __post_init__(self) -> None:
+        for key, dim in (("start", 3), ("link_lengths", 3), ("link_masses", 3),
+                         ("joint_lo", 3), ("joint_hi", 3), ("neutral", 2), ("support", 2)):
+            vector(self, key, dim)
+        if min(self.link_lengths) <= 0 or min(self.link_masses) < 0:
+            raise ConfigError("", f"link_lengths={self.link_lengths} must be > 0 and "
+                                  f"link_masses={self.link_masses} >= 0")
+        lo, hi = np.asarray(self.joint_lo), np.asarray(self.joint_hi)
+        if np.any(lo >= hi) or lo[0] < -np.pi - 1e-9 or hi[0] > np.pi + 1e-9:
+            raise ConfigError("", f"joint_lo={self.joint_lo} must be < joint_hi="
+                                  f"{self.joint_hi}, with q1 within [-pi, pi] (no wrap-around)")
+        if min(self.neutral) <= 0 or any(s <= n for s, n in zip(self.support, self.neutral,
+                                                                  strict=True)):
+            raise ConfigError("", f"support={self.support} must exceed "
+                                  f"neutral={self.neutral} > 0 on both axes")
+        positive(self, "body_mass", "v_max", "max_episode_time")
+        positive(self, "stability_weight", allow_zero=True)
 
 
 @dataclass(frozen=True)
 class ArmBody:
     """Link lengths and masses (m, kg) and the body's point mass."""
 
-    lengths: tuple[float, float, float] = (0.5, 0.5, 0.2)
-    masses: tuple[float, float, float] = (0.2, 0.1, 0.05)
-    body_mass: float = 1.0
+    lengths: tuple[float, float, float]
+    masses: tuple[float, float, float]
+    body_mass: float
 
     @property
     def reach(self) -> float:
@@ -185,17 +252,18 @@ class Rectangles:
     hi: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
-@dataclass
+@dataclass(kw_only=True)
 class ArmWorld(HiddenEnvironment):
-    """Hidden part of arm3: obstacles, the stability cost, and the joint limits."""
+    """Hidden part of arm3: obstacles, the stability cost, and the joint limits (the
+    values come from the task's parameters, `ArmTaskParams`)."""
 
-    lo: np.ndarray = field(default_factory=lambda: np.array([-np.pi, -2.5, -2.5]))
-    hi: np.ndarray = field(default_factory=lambda: np.array([np.pi, 2.5, 2.5]))
-    body: ArmBody = field(default_factory=ArmBody)
-    obstacles: Rectangles = field(default_factory=Rectangles)
-    neutral: np.ndarray = field(default_factory=lambda: np.array([0.2, 0.1]))
-    support: np.ndarray = field(default_factory=lambda: np.array([0.3, 0.15]))
-    weight: float = 10.0
+    lo: np.ndarray
+    hi: np.ndarray
+    body: ArmBody
+    obstacles: Rectangles
+    neutral: np.ndarray
+    support: np.ndarray
+    weight: float
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return stability_cost_rate(points, self.body, self.neutral, self.support, self.weight)

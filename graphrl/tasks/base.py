@@ -13,11 +13,46 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from graphrl.params import ConfigError, at_least, positive
 from graphrl.tasks.goals import GoalRegion
 
 
-class ConfigError(ValueError):
-    """A user-facing configuration mistake: reported in one line, exit code 2."""
+@dataclass(frozen=True)
+class ControllerParams:
+    """The local controller's settings (values and reasons: graphrl/conf/controller/)."""
+
+    delta: float           # arrival radius, and Algorithm 1's edge-replacement distance
+    feedback: bool         # re-aim at the target every control interval
+    interval: float        # control interval (s)
+    timeout_factor: float  # give up after timeout_factor x planned duration + timeout_extra
+    timeout_extra: float
+
+    def __post_init__(self) -> None:
+        positive(self, "delta", "interval")
+        at_least(self, "timeout_factor", 1.0)
+        positive(self, "timeout_extra", allow_zero=True)
+
+    def controller(self, v_max: float) -> StraightLineController:
+        if self.delta >= v_max * self.interval:
+            # otherwise the controller could stop a whole interval short of its target
+            raise ConfigError("controller.delta", f"={self.delta} must be < v_max * "
+                              f"controller.interval = {v_max * self.interval}")
+        return StraightLineController(v_max=v_max, delta=self.delta, feedback=self.feedback,
+                                      interval=self.interval,
+                                      timeout_factor=self.timeout_factor,
+                                      timeout_extra=self.timeout_extra)
+
+
+@dataclass(frozen=True)
+class VariantParams:
+    """A variant of any task (graphrl/conf/variant/): hidden noise, or no known goal."""
+
+    name: str              # the label appended to the agent's curve ("graph+noise")
+    velocity_noise: float  # std of Gaussian velocity noise, relative to the commanded speed
+    known_goal: bool       # False: V̂ ≡ 0 and only visited states are tested for the goal
+
+    def __post_init__(self) -> None:
+        positive(self, "velocity_noise", allow_zero=True)
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
+
+from graphrl.params import ConfigError, one_of
 
 
 class GoalRegion:
@@ -89,3 +92,52 @@ class Disk(GoalRegion):
         r = max(self.radius - margin, 0.0)
         scale = np.where(norm > r, r / np.maximum(norm, 1e-300), 1.0)
         return self.center + off * scale
+
+
+@dataclass(frozen=True)
+class GoalParams:
+    """A goal region in a config: a half-plane a·x >= b, a box [lo, hi], or a disk."""
+
+    kind: str
+    a: Optional[list[float]] = None
+    b: Optional[float] = None
+    lo: Optional[list[float]] = None
+    hi: Optional[list[float]] = None
+    center: Optional[list[float]] = None
+    radius: Optional[float] = None
+
+    KEYS = {"halfplane": ("a", "b"), "box": ("lo", "hi"), "disk": ("center", "radius")}
+
+    def __post_init__(self) -> None:
+        one_of(self, "kind", tuple(self.KEYS))
+        need = self.KEYS[self.kind]
+        for key in need:
+            if getattr(self, key) is None:
+                raise ConfigError(key, f" is missing: a {self.kind} goal needs "
+                                       f"{' and '.join(need)}")
+        for key in sum(self.KEYS.values(), ()):
+            if key not in need and getattr(self, key) is not None:
+                # nothing is accepted and ignored: a key of another kind of goal is a mistake
+                raise ConfigError(key, f" is not a key of a {self.kind} goal (it has "
+                                       f"{' and '.join(need)}); remove it with ~task.goal.{key}")
+
+    def region(self, dim: int) -> GoalRegion:
+        def vec(key: str) -> np.ndarray:
+            v = np.asarray(getattr(self, key), dtype=float)
+            if v.shape != (dim,) or not np.all(np.isfinite(v)):
+                raise ConfigError(key, f"={v.tolist()} must be a list of {dim} finite numbers")
+            return v
+
+        if self.kind == "halfplane":
+            a = vec("a")
+            if not np.any(a):
+                raise ConfigError("a", f"={a.tolist()} must not be the zero vector")
+            return HalfPlane(a=a, b=float(self.b))
+        if self.kind == "box":
+            lo, hi = vec("lo"), vec("hi")
+            if np.any(lo > hi):
+                raise ConfigError("", f"lo={lo.tolist()} must be <= hi={hi.tolist()} in every axis")
+            return Box(lo=lo, hi=hi)
+        if not (np.isfinite(self.radius) and self.radius > 0):
+            raise ConfigError("radius", f"={self.radius} is out of range: must be > 0")
+        return Disk(center=vec("center"), radius=float(self.radius))

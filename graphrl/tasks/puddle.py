@@ -2,11 +2,48 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from graphrl.params import one_of, positive, vector
 from graphrl.tasks.base import HiddenEnvironment
+from graphrl.tasks.goals import GoalParams
+
+
+@dataclass(frozen=True)
+class PuddleParams:
+    """A capsule puddle in a config: the segment a-b and the radius around it."""
+
+    a: list[float]
+    b: list[float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        vector(self, "a", 2)
+        vector(self, "b", 2)
+        positive(self, "radius")
+
+
+@dataclass(frozen=True)
+class PuddleTaskParams:
+    """The puddle family (tasks.md `puddle`, `puddle_maze`); values in graphrl/conf/task/."""
+
+    start: list[float]
+    goal: GoalParams
+    puddles: list[PuddleParams]
+    penalty: float            # cost rate per unit of puddle depth
+    combine: str              # max: the deepest puddle counts (RLPy); sum (RL-Library)
+    v_max: float
+    max_episode_time: float
+    oracle_grids: list[int]   # the oracle's grid points on the longest side, coarse to fine
+    kind: str = "puddle"
+
+    def __post_init__(self) -> None:
+        vector(self, "start", 2)
+        positive(self, "penalty", allow_zero=True)
+        one_of(self, "combine", ("max", "sum"))
+        positive(self, "v_max", "max_episode_time")
 
 
 @dataclass(frozen=True)
@@ -38,15 +75,16 @@ def puddle_cost_rate(points: np.ndarray, puddles: tuple[Puddle, ...], penalty: f
     return 1.0 + penalty * combined
 
 
-@dataclass
+@dataclass(kw_only=True)
 class PuddleWorld(HiddenEnvironment):
-    """Hidden part of the puddle task: puddles, penalty and the walls of the box."""
+    """Hidden part of the puddle task: puddles, penalty and the walls of the box (the
+    values come from the task's parameters, `PuddleTaskParams`)."""
 
-    lo: np.ndarray = field(default_factory=lambda: np.zeros(2))
-    hi: np.ndarray = field(default_factory=lambda: np.ones(2))
-    puddles: tuple[Puddle, ...] = ()
-    penalty: float = 400.0
-    combine: str = "max"
+    lo: np.ndarray
+    hi: np.ndarray
+    puddles: tuple[Puddle, ...]
+    penalty: float
+    combine: str
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return puddle_cost_rate(points, self.puddles, self.penalty, self.combine)

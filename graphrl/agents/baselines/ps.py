@@ -31,6 +31,7 @@ from scipy.sparse.csgraph import dijkstra
 from graphrl.agents.baselines.ps_model import GOAL_CELL, GridModel
 from graphrl.agents.common.grid import UniformGrid
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
+from graphrl.params import at_least, in_range
 from graphrl.tasks.base import EnvironmentInterface, Prior
 
 _TIE = 1e-12  # relative tolerance under which two action values count as tied
@@ -38,10 +39,20 @@ _TIE = 1e-12  # relative tolerance under which two action values count as tied
 
 @dataclass(frozen=True)
 class PSParams:
-    cells_per_axis: int = 20
-    k_backups: int = 50    # backups per real step, the experienced cell's included
-    theta: float = 1e-5    # smallest |ΔV| that promotes predecessors
-    epsilon: float = 0.0   # ε-greedy; 0: exploration by optimism alone
+    """Values and reasons: graphrl/conf/agent/ps_*.yaml (this is also their schema)."""
+
+    name: str             # the curve's label
+    cells_per_axis: int
+    k_backups: int        # backups per real step, the experienced cell's included
+    theta: float          # smallest |ΔV| that promotes predecessors
+    epsilon: float        # ε-greedy; 0: exploration by optimism alone
+    kind: str = "ps"
+
+    def __post_init__(self) -> None:
+        at_least(self, "cells_per_axis", 2)
+        at_least(self, "k_backups", 1)
+        at_least(self, "theta", 0.0)
+        in_range(self, "epsilon", 0.0, 1.0)
 
 
 class _Queue:

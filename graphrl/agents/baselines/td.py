@@ -22,6 +22,7 @@ import pyarrow as pa
 from graphrl.agents.baselines.tiles import TileCoder
 from graphrl.agents.common.grid import headings
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
+from graphrl.params import at_least, in_range, positive
 from graphrl.tasks.base import EnvironmentInterface, Prior
 
 _TIE = 1e-12  # relative tolerance under which two action values count as tied
@@ -29,12 +30,24 @@ _TIE = 1e-12  # relative tolerance under which two action values count as tied
 
 @dataclass(frozen=True)
 class TDParams:
-    n_tilings: int = 8
-    tiles_per_axis: int = 10
-    alpha: float = 0.5   # step size of the whole estimate; α / n_tilings per weight
-    lam: float = 0.9     # λ of the eligibility traces
-    epsilon: float = 0.0
-    dt: float = 0.05     # control duration of one step in free space (s)
+    """Values and reasons: graphrl/conf/agent/td.yaml (this is also its schema)."""
+
+    name: str            # the curve's label
+    n_tilings: int
+    tiles_per_axis: int
+    alpha: float         # step size of the whole estimate; α / n_tilings per weight
+    lam: float           # λ of the eligibility traces
+    epsilon: float
+    dt: float            # control duration of one step in free space (s)
+    kind: str = "td"
+
+    def __post_init__(self) -> None:
+        at_least(self, "n_tilings", 1)
+        at_least(self, "tiles_per_axis", 1)
+        in_range(self, "alpha", 0.0, 1.0, lo_open=True)
+        in_range(self, "lam", 0.0, 1.0)
+        in_range(self, "epsilon", 0.0, 1.0)
+        positive(self, "dt")
 
 
 class SarsaLambdaAgent:

@@ -30,13 +30,22 @@ from scipy.spatial import cKDTree
 from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
+from graphrl.params import at_least, positive
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
 
 
 @dataclass(frozen=True)
 class UniformParams:
-    n_nodes: int = 1000
-    radius: float = 0.075
+    """Values and reasons: graphrl/conf/agent/uniform_*.yaml (this is also their schema)."""
+
+    name: str        # the curve's label
+    n_nodes: int     # states drawn uniformly in the box
+    radius: float    # nodes closer than this are joined both ways
+    kind: str = "uniform"
+
+    def __post_init__(self) -> None:
+        at_least(self, "n_nodes", 1)
+        positive(self, "radius")
 
 
 class _ShortestPaths:

@@ -24,29 +24,9 @@ from graphrl.agents.graph.exploration import (
     shortcut_points,
 )
 from graphrl.agents.graph.planning import PrioritizedSweeping
+from graphrl.agents.graph.params import GraphAgentParams
 from graphrl.agents.graph.schedule import Schedule
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
-
-
-@dataclass(frozen=True)
-class GraphAgentParams:
-    """Parameters of the graph agent; the defaults and their reasons live in conf/."""
-
-    beta: float = 0.05             # GP kernel bandwidth β (state units)
-    gp_neighbours: int = 10        # training points of the local GP (kd-tree neighbours)
-    gp_noise: float = 1e-3         # GP observation noise: keeps the Gram matrix invertible
-    epsilon: float = 0.0           # ε of the ε-greedy exploration policy
-    neighbour_radius: float = 0.12  # nodes within this radius get edges to/from a new node
-    goal_bias: bool = True         # propose the nearest goal state when it is within reach
-    rescore_targets: bool = False  # re-score the current θσ targets with the current V
-    dead_end_radius: float = 0.05  # a move blocked at once also blocks it from nodes this near
-    dead_end_angle: float = 45.0   # ... and every direction within this angle (degrees)
-    shortcut_candidates: int = 1   # extra candidates per visit of a best-path node, on its chord
-    theta_sigma: Schedule = field(default_factory=lambda: Schedule.constant(0.1))
-    theta_exp_min: Schedule = field(default_factory=lambda: Schedule(0.5, 0.1, 100))
-    n_candidates: Schedule = field(default_factory=lambda: Schedule(10, 3, 100))
-    t_min: Schedule = field(default_factory=lambda: Schedule(0.05, 0.02, 100))
-    t_max: Schedule = field(default_factory=lambda: Schedule(0.12, 0.05, 100))
 
 
 @dataclass(frozen=True)
@@ -145,7 +125,7 @@ class GraphAgent:
             if self.p.shortcut_candidates > 0:
                 candidates = np.vstack([candidates, self._shortcut_candidates(x)])
             sigma, var, exit_value = self.exploration_score(candidates, x)
-            keep = var > self._sched(self.p.theta_exp_min)
+            keep = var > self._sched(self.p.schedule.theta_exp_min)
             # a shortcut lies next to the node it would replace, so its variance is low by
             # construction: the density test would reject nearly every one
             keep[n_random:] = True
@@ -163,9 +143,9 @@ class GraphAgent:
 
     def sample_new_node(self, x: int) -> np.ndarray:
         """N_t candidates x̃ = f̂(x, u) held for t, u uniform in U, t uniform in [t_min, t_max]."""
-        n = max(1, int(round(self._sched(self.p.n_candidates))))
+        n = max(1, int(round(self._sched(self.p.schedule.n_candidates))))
         d = self.prior.dim
-        t_lo, t_hi = self._sched(self.p.t_min), self._sched(self.p.t_max)
+        t_lo, t_hi = self._sched(self.p.schedule.t_min), self._sched(self.p.schedule.t_max)
         t = self.rng.uniform(min(t_lo, t_hi), max(t_lo, t_hi), n)
         direction = self.rng.normal(size=(n, d))
         direction /= np.linalg.norm(direction, axis=1, keepdims=True)
@@ -366,7 +346,7 @@ class GraphAgent:
         q = self.queue
         if len(self.in_set) < q.n:
             self.in_set = np.concatenate([self.in_set, np.zeros(q.n - len(self.in_set), bool)])
-        theta = self._sched(self.p.theta_sigma)
+        theta = self._sched(self.p.schedule.theta_sigma)
         if rescore:
             self._rescore_current_targets()
         path_value = self.path_value(slice(None))
@@ -415,7 +395,7 @@ class GraphAgent:
         changed = exit_value != q.exit_value[ids]
         q.exit_value[ids] = exit_value
         self._dirty_parents |= set(q.parent[ids[changed]].tolist())
-        self._dirty_parents |= q.deactivate(ids[var <= self._sched(self.p.theta_exp_min)])
+        self._dirty_parents |= q.deactivate(ids[var <= self._sched(self.p.schedule.theta_exp_min)])
 
     def _stale_edge_items(self, items: np.ndarray) -> np.ndarray:
         """Exploration edges already traversed, deleted, or no longer a shortcut."""
@@ -547,7 +527,7 @@ class GraphAgent:
         if not len(near):
             return
         var = self.gp_predict(q.pos[near]).var
-        drop = near[var <= self._sched(self.p.theta_exp_min)]
+        drop = near[var <= self._sched(self.p.schedule.theta_exp_min)]
         self._dirty_parents |= q.deactivate(drop)
 
     def update_edge(self, x: int, y: int, reward: float) -> None:

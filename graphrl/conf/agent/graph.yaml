@@ -1,10 +1,12 @@
 # The adaptive-state-graph agent (Neumann, Pfeiffer & Maass 2007, Algorithm 1).
-# The schedules of N_t, t_min, t_max, θexp_min and θσ are in the `schedule` group.
+# The schedules of N_t, t_min, t_max, θexp_min and θσ are `agent.schedule`, chosen from
+# the agent/schedule group.
 defaults:
   - graph_schema
+  - schedule: default
+  - _self_
 
 name: graph
-kind: graph
 # β: kernel bandwidth of the exploration GP. Values of nodes inform candidates up to ~2β
 # away; 0.05 is half the puddle radius, so the GP does not smear a puddle's cost
 # over the free space next to it.
@@ -16,6 +18,11 @@ epsilon: 0.0          # ε-greedy: off; exploration is driven by Q (random edges
 # more than the longest early sampling step, so a new node links back into the graph.
 neighbour_radius: 0.12
 goal_bias: true       # propose the nearest goal state once the goal is within one step
+# A move stopped dead (no motion at all) rules out the moves within dead_end_angle of it
+# from nodes within dead_end_radius. In the puddle worlds only the box's walls stop a move
+# dead; the values are the arm's (agent/graph_arm.yaml says why), 0.05 is 5 δ.
+dead_end_radius: 0.05
+dead_end_angle: 45.0
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false

@@ -1,7 +1,9 @@
 # The graph agent with its lengths scaled to the arm's joint space (radians; the joint box
 # is 2π x 5 x 5, against the puddle world's 1 x 1). Everything else as in `graph`.
+# `task=arm3` selects it (graphrl/conf/task/arm3.yaml).
 defaults:
   - graph
+  - override schedule: arm
   - _self_
 
 name: graph_arm

@@ -4,7 +4,6 @@ defaults:
   - ps_schema
 
 name: ps_coarse
-kind: ps
 cells_per_axis: 18    # 324 states in 2-D: medium / 3, cell width 0.056 (about half a puddle radius)
 # Backups per real step (the experienced cell first). 50 keeps a step's sweep far below the cost
 # of a controller call; on puddle 10 to 1000 give nearly the same curve (measured), so

@@ -5,7 +5,6 @@ defaults:
   - ps_schema
 
 name: ps_fine
-kind: ps
 cells_per_axis: 54    # 2916 states in 2-D: the paper's fine discretisation
 # Backups per real step (the experienced cell first). 50 keeps a step's sweep far below the cost
 # of a controller call; on puddle 10 to 1000 give nearly the same curve (measured), so

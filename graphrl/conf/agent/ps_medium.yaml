@@ -4,7 +4,6 @@ defaults:
   - ps_schema
 
 name: ps_medium
-kind: ps
 cells_per_axis: 31    # 961 states in 2-D: fine / 3, cell width 0.032 (a third of a puddle radius)
 # Backups per real step (the experienced cell first). 50 keeps a step's sweep far below the cost
 # of a controller call; on puddle 10 to 1000 give nearly the same curve (measured), so

@@ -6,7 +6,6 @@ defaults:
   - td_schema
 
 name: td
-kind: td
 n_tilings: 8          # 8 offset tilings: a resolution of an eighth of a tile, cheap updates
 # 10 tiles per axis: a tile (0.1) is a puddle radius, fine enough to see the puddles,
 # coarse enough to generalise over the ~25 steps of one traversal.

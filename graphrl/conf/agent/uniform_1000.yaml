@@ -5,7 +5,6 @@ defaults:
   - uniform_schema
 
 name: uniform_1000
-kind: uniform
 n_nodes: 1000         # the paper's larger uniform graph
 # Join nodes closer than this: sqrt(18 / (pi * n)) gives ~18 neighbours per node in the
 # unit square, well above the connectivity threshold of a random geometric graph, and

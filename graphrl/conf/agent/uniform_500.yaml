@@ -5,7 +5,6 @@ defaults:
   - uniform_schema
 
 name: uniform_500
-kind: uniform
 n_nodes: 500          # the paper's smaller uniform graph
 # Join nodes closer than this: sqrt(18 / (pi * n)) gives ~18 neighbours per node in the
 # unit square, well above the connectivity threshold of a random geometric graph, and

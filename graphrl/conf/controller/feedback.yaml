@@ -3,5 +3,4 @@ defaults:
   - straight
   - _self_
 
-name: feedback
 feedback: true

@@ -2,7 +2,6 @@
 defaults:
   - controller_schema
 
-name: straight
 # δ: arrival radius and the edge-replacement distance of Algorithm 1 (line 16). 1 % of
 # the box: far below the node spacing the graph reaches, and below v_max * interval so
 # the controller never stops an interval early.

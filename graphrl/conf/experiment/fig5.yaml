@@ -4,8 +4,7 @@
 # drawn from the graph agent's seed-0 run.
 #   graphrl train -m experiment=fig5        (or: make figures)
 defaults:
-  - override /task: arm3
-  - override /schedule: arm
+  - override /task: arm3   # which also selects the arm-scaled graph agent and schedules
 
 progress: false
 train:

@@ -10,7 +10,9 @@
 # The straight joint-space line to the nearest goal configuration (what V̂ suggests)
 # hits the bar, so the agent has to find the passage.
 defaults:
-  - arm_schema
+  - arm3_schema
+  # the arm-scaled graph agent (and its schedules) unless the command line names another
+  - override /agent@_global_.agent: graph_arm
 
 start: [0.5, 2.4, 0.9]                  # q1, q2, q3: folded, the tip at (-0.20, 0.24)
 goal: {center: [-0.37, 0.9], radius: 0.08}   # the tip's goal disk, above the top-left obstacle
@@ -29,3 +31,6 @@ v_max: 1.0                              # rad/s, on the Euclidean norm of q̇
 # Chosen: the optimal route takes about 3 s; 30 s leaves room for an exploratory episode
 # in the 3-D joint space without one lost episode eating much of the budget.
 max_episode_time: 30.0
+# The oracle's 3-D grids (points on the longest side): the finest a full grid allows on
+# this machine; README (arm3) gives the refinement they reach.
+oracle_grids: [161, 241, 321]

@@ -13,4 +13,5 @@ combine: max        # deepest puddle counts (RLPy); `sum` adds overlapping puddl
 v_max: 1.0
 # Chosen: 20 s is ~17x the optimal time (~1.2 s), room for a whole exploratory episode
 # without letting an early, lost episode eat a large part of the training budget.
+oracle_grids: [501, 1001, 2001]   # the oracle's grids: the finest two agree to 0.1 % (README)
 max_episode_time: 20.0

@@ -19,4 +19,5 @@ combine: max
 v_max: 1.0
 # Chosen: the optimal route takes about 2 s; 30 s lets a whole exploratory episode wind
 # through the maze without one lost episode eating much of the budget.
+oracle_grids: [501, 1001, 2001]   # the oracle's grids: the finest two agree to 0.1 % (README)
 max_episode_time: 30.0

@@ -1,4 +1,4 @@
-# Exploration schedules for the arm: as `default`, with the step durations scaled to the
+# The graph agent's exploration schedules for the arm: as `default`, with the step durations scaled to the
 # joint space (at 1 rad/s the optimal route takes about 1.5 s, against 1.2 s on puddle, but
 # in a box 78 times larger in volume).
 defaults:

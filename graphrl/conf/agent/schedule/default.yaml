@@ -1,7 +1,7 @@
-# Exploration schedules over training episodes (exponential interpolation from `start`
-# to `end` over `episodes`, constant afterwards).
-defaults:
-  - schedule_schema
+# The graph agent's exploration schedules over training episodes (exponential
+# interpolation from `start` to `end` over `episodes`, constant afterwards). Selected by the
+# agent preset (`agent/schedule=arm` on the command line); values by
+# `agent.schedule.t_min.start=...`.
 
 # θσ: targets scoring within θσ of the best one are exploration terminals (Sec. 4.3).
 theta_sigma: {start: 0.1, end: 0.1, episodes: 1}
