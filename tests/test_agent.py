@@ -17,7 +17,7 @@ from worlds import HiddenWallWorld
 from graphrl.agents import make_agent
 from graphrl.agents.graph.agent import Action
 from graphrl.agents.graph.exploration import EDGE, shortcut_points
-from graphrl.app.main import plain
+from graphrl.app.config import agent_params
 from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment
 from graphrl.tasks.puddle import Puddle
 from graphrl.tasks.registry import Task
@@ -25,7 +25,7 @@ from graphrl.tasks.registry import Task
 
 def new_agent(compose_cfg, task, seed=0):
     cfg = compose_cfg()
-    return make_agent(plain(cfg.agent), plain(cfg.schedule), task.prior,
+    return make_agent(agent_params(cfg), task.prior,
                       np.random.default_rng(seed))
 
 
@@ -209,7 +209,7 @@ def test_rescore_targets_option_runs_and_changes_the_search(compose_cfg, puddle_
     graphs = []
     for flag in ("false", "true"):
         cfg = compose_cfg(f"agent.rescore_targets={flag}")
-        agent = make_agent(plain(cfg.agent), plain(cfg.schedule), puddle_task.prior,
+        agent = make_agent(agent_params(cfg), puddle_task.prior,
                            np.random.default_rng(0))
         env = puddle_task.environment(np.random.default_rng(0))
         for _ in range(3):
@@ -254,7 +254,7 @@ def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
         assert np.all(cos <= np.cos(np.radians(agent.p.dead_end_angle)) + 1e-12)
 def trained_agent(compose_cfg, puddle_task, *overrides, episodes=6, seed=0):
     cfg = compose_cfg(*overrides)
-    agent = make_agent(plain(cfg.agent), plain(cfg.schedule), puddle_task.prior,
+    agent = make_agent(agent_params(cfg), puddle_task.prior,
                        np.random.default_rng(seed))
     env = puddle_task.environment(np.random.default_rng(seed))
     for _ in range(episodes):

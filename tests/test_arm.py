@@ -164,7 +164,7 @@ def test_arm_run_end_to_end_and_figure_4(compose_cfg, tmp_path):
     from graphrl.analysis.graph_plots import write_graph_figure
     from graphrl.app.main import run_train
 
-    cfg = compose_cfg("task=arm3", "agent=graph_arm", "schedule=arm",
+    cfg = compose_cfg("task=arm3",  # selects the arm-scaled graph agent and schedules
                       "train.max_training_time=60", "oracle.resolutions=[41,61]")
     summary = run_train(cfg, tmp_path / "run")
     assert (tmp_path / "run" / "metrics.parquet").exists()

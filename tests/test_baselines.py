@@ -14,13 +14,15 @@ from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent, make_policy
 from graphrl.agents.baselines.ps import PrioritizedSweepingAgent, PSParams
+from graphrl.agents.baselines.td import TDParams
 from graphrl.agents.baselines.tiles import TileCoder
 from graphrl.agents.baselines.uniform import UniformGraphAgent, UniformParams
 from graphrl.agents.common.grid import UniformGrid, headings, neighbour_offsets
 from graphrl.analysis.results import METRICS_SCHEMA
-from graphrl.app.main import build_run_task, check_config, plain
+from graphrl.app.config import agent_params
+from graphrl.app.main import build_run_task, check_config
+from graphrl.params import ConfigError
 from graphrl.tasks.base import (
-    ConfigError,
     EnvironmentInterface,
     HiddenEnvironment,
     Prior,
@@ -31,6 +33,21 @@ from graphrl.tasks.registry import Task
 from graphrl.training import Budget, rollout, train
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
+
+
+# library-level parameters, built without Hydra (the presets' values where not varied)
+def ps_params(**kw) -> PSParams:
+    return PSParams(**{"name": "ps", "cells_per_axis": 4, "k_backups": 50, "theta": 1e-5,
+                       "epsilon": 0.0, **kw})
+
+
+def uniform_params(**kw) -> UniformParams:
+    return UniformParams(**{"name": "uniform", "n_nodes": 100, "radius": 0.15, **kw})
+
+
+def td_params(**kw) -> TDParams:
+    return TDParams(**{"name": "td", "n_tilings": 4, "tiles_per_axis": 5, "alpha": 0.5,
+                       "lam": 0.9, "epsilon": 0.0, "dt": 0.05, **kw})
 # puddle with no puddles and the goal x >= 0.5: 0.25 s straight ahead of the start
 EASY = ["task.puddles=[]", "task.goal.a=[1.0,0.0]", "task.goal.b=0.5"]
 EASY_OPTIMUM = -0.25
@@ -39,7 +56,7 @@ EASY_OPTIMUM = -0.25
 def build(compose_cfg, *overrides: str, seed: int = 0):
     cfg = compose_cfg(*overrides)
     task = build_run_task(cfg)
-    agent = make_agent(plain(cfg.agent), plain(cfg.schedule), task.prior,
+    agent = make_agent(agent_params(cfg), task.prior,
                        np.random.default_rng(seed))
     return cfg, task, agent
 
@@ -48,7 +65,7 @@ def build(compose_cfg, *overrides: str, seed: int = 0):
     ("ps_coarse", 30.0, 1.25), ("uniform_500", 30.0, 1.25), ("td", 100.0, 2.0)])
 def test_baseline_reaches_goal_on_easy_task(compose_cfg, preset, budget, bound):
     _, task, agent = build(compose_cfg, f"agent={preset}", *EASY)
-    result = train(task, agent, Budget(budget, 100000, 5), 0, np.random.default_rng(1),
+    result = train(task, agent, Budget(budget, 100000, 5, 1), 0, np.random.default_rng(1),
                    EASY_OPTIMUM, preset)
     last = result.rows[-1]
     assert last["eval_reached_goal"], result.rows[-3:]
@@ -79,7 +96,7 @@ def line_prior(goal_lo: float = 0.75) -> Prior:
 def test_ps_backups_match_hand_computed_values():
     # 4 cells of width 0.25 on [0, 1]; cell 3 (centre 0.875) is in the goal; actions 0 = left,
     # 1 = right (neighbour_offsets(1) = [[-1], [1]])
-    agent = PrioritizedSweepingAgent(line_prior(), PSParams(cells_per_axis=4, k_backups=1000,
+    agent = PrioritizedSweepingAgent(line_prior(), ps_params(cells_per_axis=4, k_backups=1000,
                                                              theta=0.0),
                                      np.random.default_rng(0))
     m, T = agent.model, agent.model.terminal
@@ -111,7 +128,7 @@ def test_ps_backups_match_hand_computed_values():
 
 
 def test_ps_backups_limited_to_k_per_step():
-    agent = PrioritizedSweepingAgent(line_prior(), PSParams(cells_per_axis=4, k_backups=1,
+    agent = PrioritizedSweepingAgent(line_prior(), ps_params(cells_per_axis=4, k_backups=1,
                                                              theta=0.0),
                                      np.random.default_rng(0))
     agent.model.observe(2, 1, agent.model.terminal, -1.0, 0.25)
@@ -125,7 +142,7 @@ def test_ps_backups_limited_to_k_per_step():
 
 
 def test_ps_greedy_policy_uses_tried_actions_only_and_reloads(compose_cfg):
-    agent = PrioritizedSweepingAgent(line_prior(), PSParams(cells_per_axis=4),
+    agent = PrioritizedSweepingAgent(line_prior(), ps_params(cells_per_axis=4),
                                      np.random.default_rng(0))
     policy = agent.greedy_policy()
     policy.reset()
@@ -142,8 +159,7 @@ def test_ps_greedy_policy_uses_tried_actions_only_and_reloads(compose_cfg):
     env = EnvironmentInterface(Line(start=np.array([0.125]), rng=np.random.default_rng(0)))
     out = rollout(policy, env, agent.prior, 5.0)
     assert out.reached_goal and out.ret == pytest.approx(-0.75)
-    again = make_policy({"kind": "ps", "cells_per_axis": 4, "k_backups": 50, "theta": 1e-5,
-                         "epsilon": 0.0}, agent.tables(), agent.prior)
+    again = make_policy(ps_params(), agent.tables(), agent.prior)
     np.testing.assert_array_equal(again.values, policy.values)
 
 
@@ -151,7 +167,7 @@ def test_ps_greedy_policy_uses_tried_actions_only_and_reloads(compose_cfg):
 
 def test_uniform_replaces_blocked_edge_like_the_graph_agent(puddle_task):
     prior = puddle_task.prior
-    agent = UniformGraphAgent(prior, UniformParams(n_nodes=200, radius=0.15),
+    agent = UniformGraphAgent(prior, uniform_params(n_nodes=200, radius=0.15),
                               np.random.default_rng(3))
     g = agent.graph
     a = agent._insert_node(np.array([0.7, 0.5]), came_from=0)
@@ -178,7 +194,7 @@ def test_uniform_replaces_blocked_edge_like_the_graph_agent(puddle_task):
 
 def test_uniform_has_goal_nodes_and_edges_within_radius(puddle_task):
     prior = puddle_task.prior
-    agent = UniformGraphAgent(prior, UniformParams(n_nodes=300, radius=0.1),
+    agent = UniformGraphAgent(prior, uniform_params(n_nodes=300, radius=0.1),
                               np.random.default_rng(0))
     g = agent.graph
     assert np.all(prior.in_box(g.positions))
@@ -195,7 +211,7 @@ def test_uniform_has_goal_nodes_and_edges_within_radius(puddle_task):
     dist, _ = agent.paths.solve()
     assert np.isfinite(dist[0])  # the start reaches a goal node
     # the same generator draws the same nodes
-    again = UniformGraphAgent(prior, UniformParams(n_nodes=300, radius=0.1),
+    again = UniformGraphAgent(prior, uniform_params(n_nodes=300, radius=0.1),
                               np.random.default_rng(0))
     np.testing.assert_array_equal(again.graph.positions, g.positions)
 
@@ -254,7 +270,7 @@ def test_td_greedy_policy_steps_along_best_heading(compose_cfg):
     target = policy.act(task.prior.start)
     step = agent.headings[3] * task.prior.v_max * agent.p.dt
     np.testing.assert_allclose(target, task.prior.start + step)
-    again = make_policy(plain(compose_cfg("agent=td").agent), agent.tables(), task.prior)
+    again = make_policy(agent_params(compose_cfg("agent=td")), agent.tables(), task.prior)
     np.testing.assert_allclose(again.act(task.prior.start), target)
 
 
@@ -274,13 +290,11 @@ CUBE_PLANE_GOAL = HalfPlane(a=np.array([1.0, 0.0, 0.0]), b=0.5)
 
 
 @pytest.mark.parametrize("spec, goal, budget", [
-    ({"kind": "ps", "cells_per_axis": 6, "k_backups": 50, "theta": 1e-5, "epsilon": 0.0},
-     CUBE_BOX_GOAL, 40.0),
-    ({"kind": "uniform", "n_nodes": 300, "radius": 0.3}, CUBE_BOX_GOAL, 40.0),
+    (ps_params(cells_per_axis=6), CUBE_BOX_GOAL, 40.0),
+    (uniform_params(n_nodes=300, radius=0.3), CUBE_BOX_GOAL, 40.0),
     # TD explores 26 headings without a model: it needs far more experience (measured:
     # still lost after 40 s, there by ~300 s), so it gets the nearer goal and more time
-    ({"kind": "td", "n_tilings": 4, "tiles_per_axis": 4, "alpha": 0.5, "lam": 0.9,
-      "epsilon": 0.0, "dt": 0.1}, CUBE_PLANE_GOAL, 300.0)])
+    (td_params(tiles_per_axis=4, dt=0.1), CUBE_PLANE_GOAL, 300.0)])
 def test_baselines_work_in_3d(spec, goal, budget):
     prior = Prior(lo=np.zeros(3), hi=np.ones(3), start=np.array([0.2, 0.2, 0.2]), goal=goal,
                   v_max=1.0, controller=StraightLineController(v_max=1.0),
@@ -289,10 +303,10 @@ def test_baselines_work_in_3d(spec, goal, budget):
     task = Task(name="cube", prior=prior, max_episode_time=10.0,
                 make_world=lambda rng: FreeCube(start=start, rng=rng),
                 cost_rate=lambda pts: np.ones(len(pts)))
-    agent = make_agent(spec, {}, prior, np.random.default_rng(0))
+    agent = make_agent(spec, prior, np.random.default_rng(0))
     optimum = -float(goal.distance(start))
-    result = train(task, agent, Budget(budget, 100000, 5), 0, np.random.default_rng(1),
-                   optimum, spec["kind"])
+    result = train(task, agent, Budget(budget, 100000, 5, 1), 0, np.random.default_rng(1),
+                   optimum, spec.kind)
     assert result.final.reached_goal
     assert result.final.ret >= 2.0 * optimum
 
@@ -344,13 +358,11 @@ def test_baselines_see_only_the_interface(puddle_task):
     task = Task(name="guarded", prior=puddle_task.prior, max_episode_time=5.0,
                 make_world=lambda rng: Guarded(), cost_rate=puddle_task.cost_rate)
     env = task.environment(np.random.default_rng(0))
-    agents = [PrioritizedSweepingAgent(task.prior, PSParams(cells_per_axis=10),
+    agents = [PrioritizedSweepingAgent(task.prior, ps_params(cells_per_axis=10),
                                        np.random.default_rng(0)),
-              UniformGraphAgent(task.prior, UniformParams(n_nodes=100, radius=0.15),
+              UniformGraphAgent(task.prior, uniform_params(n_nodes=100, radius=0.15),
                                 np.random.default_rng(0)),
-              make_agent({"kind": "td", "n_tilings": 4, "tiles_per_axis": 5, "alpha": 0.5,
-                          "lam": 0.9, "epsilon": 0.0, "dt": 0.05}, {}, task.prior,
-                         np.random.default_rng(0))]
+              make_agent(td_params(), task.prior, np.random.default_rng(0))]
     for agent in agents:
         agent.train_episode(env, 5.0, 1e9)
         assert not any(isinstance(v, (HiddenEnvironment, Guarded, EnvironmentInterface))
