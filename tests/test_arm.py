@@ -7,6 +7,7 @@ import pytest
 
 from graphrl.app.main import build_run_task
 from graphrl.oracle.fmm import grid_shape_for_resolution, interpolate, solve_time_to_goal
+from graphrl.params import ConfigError
 from graphrl.tasks.arm import (
     ArmBody,
     TipDisk,
@@ -16,7 +17,6 @@ from graphrl.tasks.arm import (
     segments_meet_rectangles,
     stability_cost_rate,
 )
-from graphrl.params import ConfigError
 
 BODY = ArmBody((0.5, 0.5, 0.2), (0.2, 0.1, 0.05), 1.0)  # the paper's arm
 HALF_PI = np.pi / 2

@@ -77,9 +77,14 @@ def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path):
     ("task.start=[1.5,0.5]", "task.start=[1.5, 0.5]"),
     ("agent.epsilon=abc", "agent.epsilon=abc"),    # wrong type
     ("task=nosuchtask", "task/nosuchtask"),
+    # a key the selected agent does not read: PS has no exploration schedules
+    ("agent=ps_fine schedule.t_min.start=99", "schedule.t_min.start"),
+    ("agent=ps_fine agent.schedule.t_min.start=99", "agent.schedule"),
+    ("agent.dead_end_radius=-1", "agent.dead_end_radius=-1.0 is out of range"),
+    ("agent.schedule.t_min.start=-1", "agent.schedule.t_min.start=-1.0 is out of range"),
 ])
 def test_bad_override_exits_2_with_one_line(tmp_path, override, needle):
-    proc = graphrl("train", override, *fast(tmp_path), cwd=tmp_path)
+    proc = graphrl("train", *override.split(), *fast(tmp_path), cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], proc.stderr

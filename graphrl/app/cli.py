@@ -24,16 +24,24 @@ def fail(message: str) -> None:
     raise typer.Exit(2)
 
 
-def _overrides(args: list[str]) -> list[str]:
-    out, skip = [], False
+def _overrides(args: list[str]) -> tuple[list[str], list[str]]:
+    """The config overrides among Hydra's arguments, and the config dirs to search too
+    (`--config-dir`, `hydra.searchpath=[...]`), so a user's own configs are pre-checked."""
+    out, search, flag = [], [], None
     for a in args:
-        if skip:
-            skip = False
+        if flag is not None:
+            if flag in ("--config-dir", "-cd"):
+                search.append(f"file://{Path(a).resolve()}")
+            flag = None
+        elif a.split("=", 1)[0] in ("--config-dir", "-cd") and "=" in a:
+            search.append(f"file://{Path(a.split('=', 1)[1]).resolve()}")
         elif a in _VALUE_FLAGS:
-            skip = True
+            flag = a
+        elif a.startswith("hydra.searchpath="):
+            search.extend(s.strip() for s in a.split("=", 1)[1].strip("[]").split(",") if s)
         elif not a.startswith("-") and not a.startswith("hydra.") and not a.startswith("hydra/"):
             out.append(a)
-    return out
+    return out, search
 
 
 def precheck(config_name: str, args: list[str]) -> None:
@@ -48,7 +56,8 @@ def precheck(config_name: str, args: list[str]) -> None:
     if any(a in ("--help", "-h", "--hydra-help", "--info", "-i") for a in args):
         return
     try:
-        parsed = OverridesParser.create().parse_overrides(_overrides(args))
+        overrides, search = _overrides(args)
+        parsed = OverridesParser.create().parse_overrides(overrides)
         first = []
         for o in parsed:
             if o.is_sweep_override():
@@ -56,6 +65,8 @@ def precheck(config_name: str, args: list[str]) -> None:
                 first.append(f"{o.get_key_element()}={value}")
             else:
                 first.append(o.input_line)
+        if search:
+            first.append(f"hydra.searchpath=[{','.join(search)}]")
         with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
             cfg = compose(config_name=config_name, overrides=first)
         if config_name == "train":

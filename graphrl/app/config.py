@@ -13,7 +13,7 @@ import dataclasses
 import typing
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
@@ -30,7 +30,7 @@ CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")  # graphrl/conf,
 @dataclass(frozen=True)
 class OracleConfig:
     # grid points on the longest side, coarse to fine; None: the task's `oracle_grids`
-    resolutions: Optional[list[int]]
+    resolutions: list[int] | None
     cache_dir: str  # relative to the directory graphrl was started from
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -99,12 +98,12 @@ class GoalParams:
     """A goal region in a config: a half-plane a·x >= b, a box [lo, hi], or a disk."""
 
     kind: str
-    a: Optional[list[float]] = None
-    b: Optional[float] = None
-    lo: Optional[list[float]] = None
-    hi: Optional[list[float]] = None
-    center: Optional[list[float]] = None
-    radius: Optional[float] = None
+    a: list[float] | None = None
+    b: float | None = None
+    lo: list[float] | None = None
+    hi: list[float] | None = None
+    center: list[float] | None = None
+    radius: float | None = None
 
     KEYS = {"halfplane": ("a", "b"), "box": ("lo", "hi"), "disk": ("center", "radius")}
 

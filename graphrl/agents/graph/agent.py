@@ -7,7 +7,7 @@ Nothing in this module can reach puddles, obstacles or the reward function.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pyarrow as pa
@@ -23,8 +23,8 @@ from graphrl.agents.graph.exploration import (
     local_gp,
     shortcut_points,
 )
-from graphrl.agents.graph.planning import PrioritizedSweeping
 from graphrl.agents.graph.params import GraphAgentParams
+from graphrl.agents.graph.planning import PrioritizedSweeping
 from graphrl.agents.graph.schedule import Schedule
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
 

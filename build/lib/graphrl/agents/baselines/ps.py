@@ -1,0 +1,262 @@
+"""Prioritized sweeping (Moore & Atkeson 1993) on a uniform grid: the paper's PS baseline.
+
+The state maps to its grid cell; an action steers with the local controller to the centre
+of one of the 3^d - 1 neighbouring cells (neighbours outside the box are not actions). The
+agent learns a deterministic tabular model (`GridModel`) and keeps undiscounted values
+V(cell) of the return to the goal. After every real step the cell just left is backed up
+first, then the highest-priority cells, at most `k_backups` backups in all; a backup that
+changes V(s) by more than `theta` promotes every predecessor of s with that change as its
+priority (the model is deterministic, so P(s | p, a) = 1).
+
+Optimism drives exploration: an untried action keeps the prior's prediction (it arrives in
+its neighbour after -distance/v_max) and V starts at V̂ = prior.optimistic_value at the
+cell centres, an upper bound on the return-to-go. Terminal handling: a cell whose centre
+lies in the goal region has value 0 and is never backed up (only used when the goal is
+known: with an unknown goal the agent may only test states it visited); and every
+observed transition that ended inside the goal region leads to an absorbing goal state of
+value 0, so a boundary cell whose centre is outside the goal becomes "one step from the
+goal" as soon as such a step has been seen.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numpy as np
+import pyarrow as pa
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from graphrl.agents.baselines.ps_model import GOAL_CELL, GridModel
+from graphrl.agents.common.grid import UniformGrid
+from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
+from graphrl.params import at_least, in_range
+from graphrl.tasks.base import EnvironmentInterface, Prior
+
+_TIE = 1e-12  # relative tolerance under which two action values count as tied
+
+
+@dataclass(frozen=True)
+class PSParams:
+    """Values and reasons: graphrl/conf/agent/ps_*.yaml (this is also their schema)."""
+
+    name: str             # the curve's label
+    cells_per_axis: int
+    k_backups: int        # backups per real step, the experienced cell's included
+    theta: float          # smallest |ΔV| that promotes predecessors
+    epsilon: float        # ε-greedy; 0: exploration by optimism alone
+    kind: str = "ps"
+
+    def __post_init__(self) -> None:
+        at_least(self, "cells_per_axis", 2)
+        at_least(self, "k_backups", 1)
+        at_least(self, "theta", 0.0)
+        in_range(self, "epsilon", 0.0, 1.0)
+
+
+class _Queue:
+    """Max-priority queue over cells, one live entry per cell (lazy deletion)."""
+
+    def __init__(self, n: int) -> None:
+        self.prio = np.zeros(n)
+        self.heap: list[tuple[float, int]] = []
+
+    def push(self, c: int, p: float) -> None:
+        if p > self.prio[c]:
+            self.prio[c] = p
+            heapq.heappush(self.heap, (-p, c))
+
+    def pop(self) -> int | None:
+        while self.heap:
+            p, c = heapq.heappop(self.heap)
+            if -p == self.prio[c]:
+                self.prio[c] = 0.0
+                return c
+        return None
+
+    def __len__(self) -> int:
+        return int(np.count_nonzero(self.prio))
+
+
+class PrioritizedSweepingAgent:
+    name = "ps"
+
+    def __init__(self, prior: Prior, params: PSParams, rng: np.random.Generator) -> None:
+        self.prior, self.p, self.rng = prior, params, rng
+        self.grid = UniformGrid(prior.lo, prior.hi, params.cells_per_axis)
+        self.model = GridModel(self.grid, prior.v_max)
+        n = self.grid.n_cells
+        self.goal_cell = (np.asarray(prior.in_goal(self.grid.centres), dtype=bool)
+                          if prior.goal_known else np.zeros(n, dtype=bool))
+        self.fixed = np.append(self.goal_cell, True)  # values never backed up (last: goal)
+        self.V = np.append(np.asarray(prior.optimistic_value(self.grid.centres), float), 0.0)
+        self.V[:n][self.goal_cell] = 0.0
+        self.queue = _Queue(n + 1)
+        self.episode = 0
+        self.training_time = 0.0
+        self.n_backups = 0
+
+    # values ------------------------------------------------------------------------------
+    def q_values(self, c: int) -> np.ndarray:
+        """R(c, a) + V(next(c, a)) for every action; -inf for actions leaving the box."""
+        m = self.model
+        q = m.reward[c] + self.V[np.where(m.valid[c], m.next[c], 0)]
+        return np.where(m.valid[c], q, -np.inf)
+
+    def backup(self, s: int) -> float:
+        """V(s) <- max_a Q(s, a); returns |ΔV|."""
+        self.n_backups += 1
+        new = float(np.max(self.q_values(s)))
+        old = float(self.V[s])
+        self.V[s] = new
+        return 0.0 if new == old else abs(new - old)
+
+    def sweep(self, c: int) -> None:
+        """Back up the cell just experienced first, then up to k - 1 queued cells."""
+        if not self.fixed[c]:
+            self.queue.push(c, np.inf)
+        for _ in range(self.p.k_backups):
+            s = self.queue.pop()
+            if s is None:
+                break
+            change = self.backup(s)
+            if change > self.p.theta:
+                for pcell in self.model.predecessors(s):
+                    if not self.fixed[pcell]:
+                        self.queue.push(int(pcell), change)
+
+    def choose(self, c: int) -> int:
+        """Greedy on the model (random among exact ties), ε-random otherwise."""
+        q = self.q_values(c)
+        valid = np.flatnonzero(np.isfinite(q))
+        if self.p.epsilon > 0 and self.rng.random() < self.p.epsilon:
+            return int(valid[self.rng.integers(len(valid))])
+        best = q[valid].max()
+        ties = valid[q[valid] >= best - _TIE * (1.0 + abs(best))]
+        return int(ties[0] if len(ties) == 1 else ties[self.rng.integers(len(ties))])
+
+    # the episode -------------------------------------------------------------------------
+    def train_episode(self, env: EnvironmentInterface, max_episode_time: float,
+                      time_left: float) -> EpisodeStats:
+        state = env.reset()
+        tracker = CellTracker(self.grid, self.prior.controller.delta)
+        tally = EpisodeTally()
+        while (not bool(self.prior.in_goal(state)) and tally.duration < max_episode_time
+               and tally.duration < time_left):
+            c = tracker.cell(state)
+            a = self.choose(c)
+            target_cell = int(self.grid.neighbour[c, a])
+            tracker.aim(target_cell)
+            tr = env.execute(self.prior.controller, self.grid.centres[target_cell])
+            state = tr.state
+            nxt = self.model.terminal if bool(self.prior.in_goal(state)) else tracker.cell(state)
+            self.model.observe(c, a, nxt, tr.reward, tr.duration)
+            self.sweep(c)
+            tally.add(tr)
+        self.episode += 1
+        self.training_time += tally.duration
+        return tally.stats(self.prior.in_goal(state))
+
+    # outputs -----------------------------------------------------------------------------
+    def greedy_policy(self) -> PSGreedyPolicy:
+        return policy_from_tables({"ps_model": self.model.table()}, self.prior, self.p)
+
+    def size(self) -> tuple[int, int]:
+        return self.grid.n_cells, self.model.n_tried
+
+    def tables(self) -> dict[str, pa.Table]:
+        model = self.model.table()
+        known = policy_from_tables({"ps_model": model}, self.prior, self.p).values
+        n = self.grid.n_cells
+        values = {"cell": np.arange(n, dtype=np.int64)}
+        for k in range(self.grid.dim):
+            values[f"x{k}"] = self.grid.centres[:, k].copy()
+        values.update(goal_cell=self.goal_cell.copy(), value=self.V[:n].copy(),
+                      value_known=known[:n].copy())
+        return {"ps_model": model, "ps_values": pa.table(values)}
+
+
+class CellTracker:
+    """Which cell the agent is in: arriving within δ of the centre it steered to counts
+    as being in that cell (as the graph agent treats nodes), otherwise the containing cell.
+    Why: with δ above half a cell width a state δ short of a centre can lie in the cell
+    before it, and re-steering to a centre already within δ would take no time at all."""
+
+    def __init__(self, grid: UniformGrid, delta: float) -> None:
+        self.grid, self.delta = grid, delta
+        self.expected: int | None = None
+
+    def aim(self, cell: int | None) -> None:
+        self.expected = cell
+
+    def cell(self, state: np.ndarray) -> int:
+        e = self.expected
+        if e is not None and np.linalg.norm(state - self.grid.centres[e]) <= self.delta:
+            return e
+        return self.grid.cell_of(state)
+
+
+class PSGreedyPolicy:
+    """Greedy on the learned model over TRIED actions only: the best known return to the
+    goal region (Dijkstra over observed transitions, the goal state as the only terminal),
+    and at each cell the tried action maximising R + V_known(next) (first action on ties).
+    Returns None where no tried action leads to the goal (the evaluation then waits)."""
+
+    def __init__(self, grid: UniformGrid, model: pa.Table, prior: Prior) -> None:
+        self.grid, self.prior = grid, prior
+        n, A = grid.n_cells, grid.n_actions
+        cell = model["cell"].to_numpy()
+        act = model["action"].to_numpy()
+        nxt = model["next_cell"].to_numpy()
+        nxt = np.where(nxt == GOAL_CELL, n, nxt)
+        reward = model["reward"].to_numpy()
+        self.next = np.full((n, A), -1, dtype=np.int64)
+        self.reward = np.full((n, A), -np.inf)
+        self.next[cell, act] = nxt
+        self.reward[cell, act] = reward
+        self.values = self._known_values(cell, nxt, reward, n)
+        self.tracker = CellTracker(grid, prior.controller.delta)
+
+    @staticmethod
+    def _known_values(cell, nxt, reward, n) -> np.ndarray:
+        keep = nxt != cell  # a step that stayed in its cell never helps
+        src, dst = cell[keep], nxt[keep]
+        cost = np.maximum(-reward[keep], 1e-12)  # csgraph drops zero entries
+        # csr_matrix sums duplicate (src, dst) pairs: keep the cheapest action per pair
+        order = np.lexsort((cost, dst, src))
+        src, dst, cost = src[order], dst[order], cost[order]
+        first = np.ones(len(src), dtype=bool)
+        first[1:] = (src[1:] != src[:-1]) | (dst[1:] != dst[:-1])
+        values = np.full(n + 1, -np.inf)
+        values[n] = 0.0
+        if first.any():
+            reverse = csr_matrix((cost[first], (dst[first], src[first])), shape=(n + 1, n + 1))
+            values = -dijkstra(reverse, indices=n)
+        return values
+
+    def reset(self) -> None:
+        self.tracker.aim(None)
+
+    def act(self, state: np.ndarray) -> np.ndarray | None:
+        c = self.tracker.cell(state)
+        nxt = self.next[c]
+        ok = (nxt >= 0) & (nxt != c)
+        q = np.where(ok, self.reward[c] + self.values[np.where(ok, nxt, 0)], -np.inf)
+        a = int(np.argmax(q))
+        if not np.isfinite(q[a]):
+            self.tracker.aim(None)
+            return None
+        target = int(self.grid.neighbour[c, a])
+        self.tracker.aim(target)
+        return self.grid.centres[target]
+
+    def start_value(self) -> float:
+        return float(self.values[self.grid.cell_of(self.prior.start)])
+
+
+def policy_from_tables(tables: dict[str, pa.Table], prior: Prior,
+                       params: PSParams) -> PSGreedyPolicy:
+    """Rebuild the greedy policy from the saved model (the grid follows from the prior)."""
+    grid = UniformGrid(prior.lo, prior.hi, params.cells_per_axis)
+    return PSGreedyPolicy(grid, tables["ps_model"], prior)

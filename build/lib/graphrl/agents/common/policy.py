@@ -1,0 +1,118 @@
+"""Greedy task policy on a graph's traversed edges, built from its saved tables.
+
+Training-time evaluation and `graphrl evaluate` both build the policy from the same
+tables, so a reloaded run re-executes exactly the path its last evaluation took.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyarrow as pa
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+
+from graphrl.tasks.base import Prior
+
+NODE_COORD = "x{}"
+
+
+def graph_tables(graph, value: np.ndarray, value_exp: np.ndarray, path_value: np.ndarray,
+                 targets: dict, target_pos: np.ndarray) -> dict[str, pa.Table]:
+    n = graph.n_nodes
+    nodes = {"node": np.arange(n, dtype=np.int64)}
+    for k in range(graph.dim):
+        nodes[NODE_COORD.format(k)] = graph.positions[:, k].copy()
+    nodes.update(in_goal=np.asarray(graph.in_goal, dtype=bool), value=value[:n],
+                 value_exp=value_exp[:n], path_value=path_value[:n])
+    live = graph.live_edges()
+    edges = {
+        "src": np.asarray(graph.src, dtype=np.int64)[live],
+        "dst": np.asarray(graph.dst, dtype=np.int64)[live],
+        "reward": np.asarray(graph.reward, dtype=np.float64)[live],
+        "visited": np.asarray(graph.visited, dtype=bool)[live],
+        "n_visits": np.asarray(graph.n_visits, dtype=np.int64)[live],
+    }
+    tgt = {NODE_COORD.format(k): target_pos[:, k].copy() for k in range(graph.dim)}
+    tgt.update(targets)
+    # keys are the file stems a run directory stores them under
+    return {"graph_nodes": pa.table(nodes), "graph_edges": pa.table(edges),
+            "graph_targets": pa.table(tgt)}
+
+
+class GreedyGraphPolicy:
+    """Best known path to the goal over visited edges only (no learning, no optimism)."""
+
+    def __init__(self, positions: np.ndarray, in_goal: np.ndarray, src: np.ndarray,
+                 dst: np.ndarray, reward: np.ndarray, prior: Prior) -> None:
+        self.positions = positions
+        self.prior = prior
+        n = len(positions)
+        cost = np.maximum(-reward, 1e-12)  # csgraph drops zero entries
+        goals = np.flatnonzero(in_goal)
+        self.next_node = np.full(n, -1, dtype=np.int64)
+        self.values = np.full(n, -np.inf)
+        if len(goals) and len(src):
+            reverse = csr_matrix((cost, (dst, src)), shape=(n, n))
+            dist, pred, _ = dijkstra(reverse, indices=goals, min_only=True,
+                                     return_predecessors=True)
+            self.next_node = np.where(pred >= 0, pred, -1)
+            self.values = -dist
+        self.values[goals] = 0.0
+        self._tree = cKDTree(positions)
+
+    @classmethod
+    def from_tables(cls, tables: dict[str, pa.Table], prior: Prior) -> GreedyGraphPolicy:
+        # "nodes"/"edges": the keys graph_tables used before they became file stems
+        nodes = tables["graph_nodes"] if "graph_nodes" in tables else tables["nodes"]
+        edges = tables["graph_edges"] if "graph_edges" in tables else tables["edges"]
+        pos = np.column_stack([nodes[NODE_COORD.format(k)].to_numpy() for k in range(prior.dim)])
+        visited = edges["visited"].to_numpy()
+        return cls(pos, nodes["in_goal"].to_numpy(), edges["src"].to_numpy()[visited],
+                   edges["dst"].to_numpy()[visited], edges["reward"].to_numpy()[visited], prior)
+
+    def node_of(self, state: np.ndarray) -> int:
+        return int(self._tree.query(state)[1])
+
+    def reset(self) -> None:
+        self._expected: int | None = None
+
+    def act(self, state: np.ndarray) -> np.ndarray | None:
+        """Next target state, or None when no traversed path leads to the goal.
+
+        Arriving within δ of the node it steered to counts as being at that node, as it
+        does for the learning agent; otherwise the nearest node is where the policy is.
+        """
+        expected = getattr(self, "_expected", None)
+        delta = self.prior.controller.delta
+        if expected is not None and self.prior.distance(state, self.positions[expected]) <= delta:
+            node = expected
+        else:
+            node = self.node_of(state)
+        nxt = int(self.next_node[node])
+        if nxt < 0 and self.values[node] == 0.0 and not bool(self.prior.in_goal(state)):
+            # at a goal node but short of the goal region (noise stopped the controller
+            # within δ of it, outside): the node itself counts as reached for the
+            # controller, so step 2δ from here through it, into the region
+            self._expected = None
+            away = self.positions[node] - state
+            return state + away / max(float(np.linalg.norm(away)), 1e-12) * 2 * delta
+        if nxt < 0:
+            # noise pushed the state next to a node with no traversed way on: head for the
+            # nearest node that has one (never happens on a deterministic task, where the
+            # policy only visits nodes of its own path)
+            nxt = self._nearest_with_path(state)
+        self._expected = None if nxt < 0 else nxt
+        return None if nxt < 0 else self.positions[nxt]
+
+    def _nearest_with_path(self, state: np.ndarray) -> int:
+        k = min(32, len(self.positions))
+        _, idx = self._tree.query(state, k=k)
+        for i in np.atleast_1d(idx):
+            if np.isfinite(self.values[i]) and self.prior.distance(
+                    state, self.positions[i]) > self.prior.controller.delta:
+                return int(i)
+        return -1
+
+    def start_value(self) -> float:
+        return float(self.values[self.node_of(self.prior.start)])

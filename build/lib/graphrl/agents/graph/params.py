@@ -1,0 +1,34 @@
+"""The graph agent's parameters; their values and the reasons for them are in
+`graphrl/conf/agent/graph*.yaml` (this is also the Hydra schema of those files)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from graphrl.agents.graph.schedule import ExplorationSchedules
+from graphrl.params import at_least, in_range, positive
+
+
+@dataclass(frozen=True)
+class GraphAgentParams:
+    name: str                 # the curve's label (the preset's name), not read by the agent
+    beta: float               # GP kernel bandwidth β (state units)
+    gp_neighbours: int        # training points of the local GP (kd-tree neighbours)
+    gp_noise: float           # GP observation noise: keeps the Gram matrix invertible
+    epsilon: float            # ε of the ε-greedy exploration policy (Algorithm 1, line 13)
+    neighbour_radius: float   # nodes within this radius get edges to/from a new node (§4.6)
+    goal_bias: bool           # addition: propose the nearest goal state when within reach
+    rescore_targets: bool     # addition: re-score the current θσ targets with the current V
+    dead_end_radius: float    # addition: a move blocked at once also blocks it from nodes this near
+    dead_end_angle: float     # ... and every direction within this angle (degrees)
+    shortcut_candidates: int  # addition: extra candidates per best-path node, on its chord
+    schedule: ExplorationSchedules
+    kind: str = "graph"
+
+    def __post_init__(self) -> None:
+        positive(self, "beta", "gp_noise", "neighbour_radius")
+        at_least(self, "gp_neighbours", 1)
+        in_range(self, "epsilon", 0.0, 1.0)
+        positive(self, "dead_end_radius", allow_zero=True)
+        in_range(self, "dead_end_angle", 0.0, 90.0, hi_open=True)
+        at_least(self, "shortcut_candidates", 0)

@@ -1,0 +1,78 @@
+"""Figure 4: the learned arm motion among the obstacles, and its centre of mass.
+
+Presentation only: it rebuilds the hidden world from the run's config to draw the
+obstacles and the stability zones, which the agent itself never sees.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Rectangle
+
+from graphrl.tasks.arm import centre_of_mass, joint_positions
+
+
+def path_states(run_dir: Path, dim: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """States, times and return of the run's best (greedy) path."""
+    path = pq.read_table(Path(run_dir) / "best_path.parquet").to_pandas()
+    states = path[[f"x{k}" for k in range(dim)]].to_numpy()
+    return states, np.cumsum(path["time"].to_numpy()), float(path["reward"].sum())
+
+
+def along(states: np.ndarray, times: np.ndarray, every: float) -> np.ndarray:
+    """Configurations every `every` seconds (linear in joint space between waypoints)."""
+    grid = np.arange(0.0, times[-1], every)
+    grid = np.append(grid, times[-1])
+    return np.column_stack([np.interp(grid, times, states[:, k]) for k in range(states.shape[1])])
+
+
+def arm_figure(task, run_dir: Path, title: str | None = None, every: float = 0.1) -> Figure:
+    world = task.make_world(np.random.default_rng(0))
+    states, times, ret = path_states(run_dir, task.prior.dim)
+    poses = along(states, times, every)
+    fig = Figure(figsize=(7.0, 3.2), layout="constrained")
+    ax, ax_com = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
+    for lo, hi in zip(world.obstacles.lo, world.obstacles.hi, strict=True):
+        ax.add_patch(Rectangle(lo, *(hi - lo), color="0.55"))
+    goal = task.prior.goal
+    ax.add_patch(Circle(goal.center, goal.radius, color="tab:red", alpha=0.5, linewidth=0))
+    shades = np.linspace(0.25, 0.9, len(poses))
+    for q, shade in zip(poses, shades, strict=True):
+        p = joint_positions(q, world.body)
+        ax.plot(p[:, 0], p[:, 1], "-", color=(0.1, 0.2, 0.5, shade), linewidth=0.8)
+    p = joint_positions(states[0], world.body)
+    ax.plot(p[:, 0], p[:, 1], "-o", color="tab:green", linewidth=2.0, markersize=2.5,
+            label="start")
+    p = joint_positions(states[-1], world.body)
+    ax.plot(p[:, 0], p[:, 1], "-o", color="tab:red", linewidth=2.0, markersize=2.5,
+            label="end")
+    tip = joint_positions(along(states, times, 0.01), world.body)[:, -1]
+    ax.plot(tip[:, 0], tip[:, 1], color="tab:orange", linewidth=0.8, label="tip")
+    ax.plot(0, 0, "ks", markersize=5)
+    reach = world.body.reach
+    ax.set_xlim(-reach, reach)
+    ax.set_ylim(-0.6, reach)
+    ax.set_aspect("equal")
+    ax.legend(loc="lower left", fontsize=6, frameon=False)
+    ax.set_title(f"learned motion: {times[-1]:.2f} s, return {ret:.3f}")
+
+    com = centre_of_mass(along(states, times, 0.01), world.body)
+    for half, colour, label in ((world.support, "k", "support polygon"),
+                                (world.neutral, "tab:green", "neutral zone")):
+        ax_com.add_patch(Rectangle(-half, *(2 * half), fill=False, edgecolor=colour,
+                                   label=label))
+    ax_com.plot(com[:, 0], com[:, 1], color="tab:red", linewidth=1.0, label="CoM")
+    lim = 1.15 * world.support
+    ax_com.set_xlim(-lim[0], lim[0])
+    ax_com.set_ylim(-lim[1], lim[1])
+    ax_com.set_aspect("equal")
+    ax_com.legend(loc="lower left", fontsize=6, frameon=False)
+    ax_com.set_title("centre of mass")
+    if title:
+        fig.suptitle(title, fontsize=8)
+    return fig
+

@@ -1,0 +1,105 @@
+"""Figure 2: the adaptive state graph at chosen moments of training, over the puddles.
+
+This is presentation: it rebuilds the task from the run's config to shade the puddles by
+depth, which the agent itself never sees.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+from matplotlib import rc_context
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Rectangle
+
+from graphrl.analysis.plots import STYLE, save_figure
+from graphrl.tasks.goals import Box, Disk, HalfPlane
+
+
+def snapshot_dirs(run_dir: Path) -> list[tuple[str, Path]]:
+    """(label, directory) of each snapshot in training order, then the final graph."""
+    run_dir = Path(run_dir)
+    snaps = []
+    for d in sorted((run_dir / "snapshots").glob("*")):
+        meta = json.loads((d / "snapshot.json").read_text())
+        snaps.append((meta["training_time"], d.name, d))
+    snaps.sort()
+    out = [(_label(name, t), d) for t, name, d in snaps]
+    final = json.loads((run_dir / "run.json").read_text())
+    out.append((f"final (t = {final['training_time']:.0f} s)", run_dir))
+    return out
+
+
+def _label(name: str, t: float) -> str:
+    return f"goal first reached (t = {t:.0f} s)" if name == "first_goal" else f"t = {t:.0f} s"
+
+
+def _goal_patch(ax, goal) -> None:
+    style = {"fill": False, "edgecolor": "tab:green", "linewidth": 1.0}
+    if isinstance(goal, Disk):
+        ax.add_patch(Circle(goal.center, goal.radius, **style))
+    elif isinstance(goal, Box):
+        lo, hi = np.asarray(goal.lo), np.asarray(goal.hi)
+        ax.add_patch(Rectangle(lo, *(hi - lo), **style))
+    elif isinstance(goal, HalfPlane):
+        xs = np.linspace(0, 1, 200)
+        a = np.asarray(goal.a, float)
+        if abs(a[1]) > 1e-12:
+            ax.plot(xs, (goal.b - a[0] * xs) / a[1], color="tab:green", linewidth=1.0)
+
+
+def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
+    panels = snapshot_dirs(run_dir)
+    fig = Figure(figsize=(2.4 * len(panels), 2.6), layout="constrained")
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    xs = np.linspace(0, 1, 300)
+    gx, gy = np.meshgrid(xs, xs)
+    depth = task.cost_rate(np.column_stack([gx.ravel(), gy.ravel()])).reshape(gx.shape) - 1.0
+    for k, (ax, (label, d)) in enumerate(zip(axes, panels, strict=True)):
+        ax.imshow(depth, origin="lower", extent=(0, 1, 0, 1), cmap="Blues",
+                  vmin=0, vmax=max(depth.max(), 1e-9), interpolation="bilinear")
+        nodes = pq.read_table(d / "graph_nodes.parquet").to_pandas()
+        edges = pq.read_table(d / "graph_edges.parquet").to_pandas()
+        pos = nodes[["x0", "x1"]].to_numpy()
+        vis = edges[edges.visited]
+        segs = np.stack([pos[vis.src.to_numpy()], pos[vis.dst.to_numpy()]], axis=1)
+        for a, b in segs:
+            ax.plot([a[0], b[0]], [a[1], b[1]], color="0.35", linewidth=0.25)
+        ax.plot(pos[:, 0], pos[:, 1], ".", color="k", markersize=1.2)
+        targets = d / "graph_targets.parquet"
+        if targets.exists():
+            t = pq.read_table(targets).to_pandas()
+            ax.plot(t.x0, t.x1, ".", color="tab:orange", markersize=0.8)
+        path = pq.read_table(d / "best_path.parquet").to_pandas()
+        ax.plot(path.x0, path.x1, color="red", linewidth=1.2)
+        ax.plot(*task.prior.start, "o", color="tab:green", markersize=3)
+        _goal_patch(ax, task.prior.goal)
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"({chr(97 + k)}) {label}\n{len(nodes)} nodes")
+    if title:
+        fig.suptitle(title, fontsize=8)
+    return fig
+
+
+def write_graph_figure(task, run_dir: Path, out: Path, name: str,
+                       title: str | None = None) -> list[Path]:
+    written = []
+    with rc_context(STYLE):
+        if task.prior.dim == 3:  # the arm: Fig. 4 instead of the graph over the plane
+            from graphrl.analysis.arm_plots import arm_figure
+
+            fig = arm_figure(task, run_dir, title)
+        else:
+            fig = graph_figure(task, run_dir, title)
+        for ext in ("png", "pdf"):
+            path = Path(out) / f"{name}.{ext}"
+            save_figure(fig, path)
+            written.append(path)
+    return written

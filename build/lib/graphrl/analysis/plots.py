@@ -1,0 +1,172 @@
+"""Learning-curve figures for `graphrl plot`: greedy evaluation return over training time,
+mean over seeds per agent preset with a 95 % bootstrap band, against the oracle optimum."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib import rc_context
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from graphrl.analysis.results import _atomic
+from graphrl.analysis.summary import (
+    GAP_THRESHOLDS,
+    bootstrap_mean_ci,
+    bootstrap_median_ci,
+    gap_percent_of,
+)
+
+STATISTICS = {"mean": bootstrap_mean_ci, "median": bootstrap_median_ci}
+
+COLUMN = (3.5, 2.6)  # inches: one column of a two-column paper
+DPI = 300
+Y_CUT = 1.6          # return axis cut at Y_CUT x optimum (before the goal is found, ~ -20)
+GAP_FLOOR = 0.1      # % : gaps at or below this (or negative) are drawn at the floor
+STYLE = {"font.size": 7, "axes.titlesize": 7, "axes.labelsize": 7, "legend.fontsize": 7,
+         "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0,
+         "axes.linewidth": 0.6, "pdf.fonttype": 42, "savefig.bbox": "tight",
+         "savefig.pad_inches": 0.02}
+
+
+def step_resample(times, values, grid) -> np.ndarray:
+    """A run's evaluations as a step function on grid: the value of the last evaluation at
+    or before t; before the first evaluation, the first value."""
+    times = np.asarray(times, dtype=float)
+    values = np.asarray(values, dtype=float)
+    order = np.argsort(times, kind="stable")
+    times, values = times[order], values[order]
+    idx = np.searchsorted(times, np.asarray(grid, dtype=float), side="right") - 1
+    return values[np.clip(idx, 0, None)]
+
+
+def agent_curves(runs: pd.DataFrame, statistic: str = "mean") -> list[dict]:
+    """Per task and agent preset: the common time grid (every evaluation time, up to the end
+    of the shortest run so each point averages all seeds), the seeds' step functions on it,
+    their mean and 95 % bootstrap band."""
+    curves = []
+    for (task, agent), group in runs.groupby(["task", "agent"], sort=True):
+        per = [r for _, r in group.groupby("run_dir", sort=True)]
+        t_end = min(r.training_time.max() for r in per)
+        grid = np.unique(np.concatenate([[0.0, t_end], group.training_time.to_numpy()]))
+        grid = grid[grid <= t_end]
+        ys = np.stack([step_resample(r.training_time, r.eval_return, grid) for r in per])
+        mean, lo, hi = STATISTICS[statistic](ys)
+        curves.append({"task": task, "agent": agent, "n": len(per), "grid": grid, "runs": ys,
+                       "statistic": statistic,
+                       "mean": mean, "lo": lo, "hi": hi,
+                       "optimal": float(group.optimal_return.median())})
+    return curves
+
+
+def save_figure(fig: Figure, path: Path) -> None:
+    """Write atomically (temp file in the same directory, then rename), without
+    timestamps so the same data gives the same file."""
+    fmt = path.suffix.lstrip(".")
+    metadata = {"CreationDate": None} if fmt == "pdf" else {"Software": None}
+    _atomic(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI, metadata=metadata))
+
+
+def _figure(n_tasks: int) -> tuple[Figure, list]:
+    fig = Figure(figsize=(COLUMN[0] * n_tasks, COLUMN[1]), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, n_tasks, squeeze=False)[0]
+    return fig, list(axes)
+
+
+def _tasks(curves: list[dict]) -> list[str]:
+    return sorted({c["task"] for c in curves})
+
+
+def _label(c: dict) -> str:
+    return f"{c['agent']} (n={c['n']})"
+
+
+def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
+    tasks = _tasks(curves)
+    fig, axes = _figure(len(tasks))
+    for ax, task in zip(axes, tasks, strict=True):
+        cs = [c for c in curves if c["task"] == task]
+        opt = float(np.median([c["optimal"] for c in cs]))
+        for i, c in enumerate(cs):
+            color = f"C{i}"
+            ax.fill_between(c["grid"], c["lo"], c["hi"], step="post", color=color,
+                            alpha=0.25, linewidth=0)
+            ax.step(c["grid"], c["mean"], where="post", color=color, label=_label(c))
+        t_max = max(c["grid"][-1] for c in cs)
+        ax.axhline(opt, color="black", linestyle="--", linewidth=0.8, label="optimal")
+        ax.set_xlim(0, t_max)
+        lowest = min(float(c["lo"].min()) for c in cs)
+        if opt < 0:
+            top = max(opt, max(float(c["hi"].max()) for c in cs))
+            ax.set_ylim(Y_CUT * opt, top + 0.05 * abs(opt))
+            if lowest < Y_CUT * opt:  # say so in the legend: curves leave the axis
+                note = (f"axis cut at {Y_CUT:g} × optimum\n(lower, down to {lowest:.1f}:"
+                        "\ngoal not yet reached)").replace("-", "\u2212")
+                ax.plot([], [], linestyle="none", label=note)
+        _finish(ax, "greedy evaluation return", task if len(tasks) > 1 else None,
+                cs[0]["statistic"])
+    if title:
+        fig.suptitle(title, fontsize=8)
+    return fig
+
+
+def _finish(ax, ylabel: str, title: str | None, statistic: str = "mean") -> None:
+    ax.set_xlabel("training time (s)")
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    _legend(ax, statistic)
+
+
+def _legend(ax, statistic: str = "mean") -> None:
+    """Below the axes, so no curve is ever hidden behind it at column width."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=2, frameon=False,
+              title=f"{statistic} over seeds, 95 % bootstrap CI", title_fontsize=7,
+              handlelength=1.5, columnspacing=1.2)
+
+
+def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
+    """Gap of the mean return to the optimum in % (log axis): the whole run, nothing cut."""
+    tasks = _tasks(curves)
+    fig, axes = _figure(len(tasks))
+    for ax, task in zip(axes, tasks, strict=True):
+        cs = [c for c in curves if c["task"] == task]
+        for i, c in enumerate(cs):
+            color = f"C{i}"
+
+            def gap(y, c=c):
+                return np.maximum(gap_percent_of(y, c["optimal"]), GAP_FLOOR)
+
+            # a lower return is a larger gap: the band's edges swap
+            ax.fill_between(c["grid"], gap(c["hi"]), gap(c["lo"]), step="post", color=color,
+                            alpha=0.25, linewidth=0)
+            ax.step(c["grid"], gap(c["mean"]), where="post", color=color, label=_label(c))
+        for g in GAP_THRESHOLDS:
+            ax.axhline(g, color="0.6", linestyle=":", linewidth=0.7)
+            ax.text(1.0, g, f" {g:g} %", transform=ax.get_yaxis_transform(), va="center",
+                    ha="left", fontsize=6.5, color="0.4")
+        ax.set_yscale("log")
+        ax.set_xlim(0, max(c["grid"][-1] for c in cs))
+        _finish(ax, "gap to optimum (%)", task if len(tasks) > 1 else None,
+                cs[0]["statistic"])
+    if title:
+        fig.suptitle(title, fontsize=8)
+    return fig
+
+
+def write_figures(runs: pd.DataFrame, out: Path, name: str,
+                  title: str | None = None, statistic: str = "mean") -> list[Path]:
+    """<name>.png/.pdf (return) and <name>_gap.png/.pdf (log gap) in out."""
+    curves = agent_curves(runs, statistic)
+    written = []
+    with rc_context(STYLE):
+        for stem, make in ((name, curves_figure), (f"{name}_gap", gap_figure)):
+            fig = make(curves, title)
+            for ext in ("png", "pdf"):
+                path = Path(out) / f"{stem}.{ext}"
+                save_figure(fig, path)
+                written.append(path)
+    return written

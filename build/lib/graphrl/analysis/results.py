@@ -1,0 +1,101 @@
+"""Result tables: explicit pyarrow schemas, written atomically (temp file, then rename)."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+METRICS_SCHEMA = pa.schema([
+    ("task", pa.string()),
+    ("agent", pa.string()),
+    ("seed", pa.int64()),
+    ("episode", pa.int64()),
+    ("training_time", pa.float64()),
+    ("eval_return", pa.float64()),
+    ("eval_reached_goal", pa.bool_()),
+    ("optimal_return", pa.float64()),
+    ("n_nodes", pa.int64()),
+    ("n_edges", pa.int64()),
+    ("wall_time", pa.float64()),
+    ("eval_rollouts", pa.int64()),         # rollouts averaged into eval_return
+    ("eval_goal_fraction", pa.float64()),  # share of those rollouts that reached the goal
+])
+
+# every run's metrics, collected by `graphrl plot`: one row per evaluation, plus its run
+COLLECTED_SCHEMA = METRICS_SCHEMA.append(pa.field("run_dir", pa.string()))
+
+# `graphrl plot` summary: one row per task and agent preset; times are medians over the
+# seeds that got within the gap (n_within_* of n_seeds), NaN if none did
+SUMMARY_SCHEMA = pa.schema([
+    ("task", pa.string()),
+    ("agent", pa.string()),
+    ("n_seeds", pa.int64()),
+    ("optimal_return", pa.float64()),
+    ("final_return_mean", pa.float64()),
+    ("final_return_ci_low", pa.float64()),
+    ("final_return_ci_high", pa.float64()),
+    ("final_return_ci_half_width", pa.float64()),
+    ("gap_percent", pa.float64()),
+    ("time_to_10pct_median", pa.float64()),
+    ("n_within_10pct", pa.int64()),
+    ("time_to_5pct_median", pa.float64()),
+    ("n_within_5pct", pa.int64()),
+    ("time_to_2pct_median", pa.float64()),
+    ("n_within_2pct", pa.int64()),
+    ("n_nodes_median", pa.float64()),
+    ("wall_time_median", pa.float64()),
+])
+
+
+def _atomic(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    os.chmod(tmp, 0o644)  # mkstemp makes it private; results are meant to be shared
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_table(table: pa.Table, path: Path) -> None:
+    _atomic(Path(path), lambda tmp: pq.write_table(table, tmp))
+
+
+def write_json(data: dict[str, Any], path: Path) -> None:
+    def write(tmp: str) -> None:
+        with open(tmp, "w") as f:
+            json.dump(data, f, indent=2, sort_keys=True)
+            f.write("\n")
+    _atomic(Path(path), write)
+
+
+def write_text(text: str, path: Path) -> None:
+    def write(tmp: str) -> None:
+        Path(tmp).write_text(text)
+    _atomic(Path(path), write)
+
+
+def metrics_table(rows: Iterable[dict]) -> pa.Table:
+    rows = list(rows)
+    return pa.Table.from_pylist(rows, schema=METRICS_SCHEMA)
+
+
+def read_metrics(path: Path) -> pa.Table:
+    table = pq.read_table(path)
+    # runs written before the evaluation-rollout columns existed had one rollout each
+    if "eval_rollouts" not in table.column_names:
+        table = table.append_column("eval_rollouts", pa.array([1] * len(table), pa.int64()))
+    if "eval_goal_fraction" not in table.column_names:
+        reached = table["eval_reached_goal"].to_numpy(zero_copy_only=False).astype(float)
+        table = table.append_column("eval_goal_fraction", pa.array(reached, pa.float64()))
+    return table.select(METRICS_SCHEMA.names).cast(METRICS_SCHEMA)

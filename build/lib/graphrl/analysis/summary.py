@@ -1,0 +1,206 @@
+"""Collect finished runs and tabulate them: per seed with a median row (`graphrl summary`),
+and per agent preset with bootstrap confidence intervals (`graphrl plot`)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+
+from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, read_metrics
+
+# "time to within x % of the optimum" is reported for these gaps
+GAP_THRESHOLDS = (10.0, 5.0, 2.0)
+BOOTSTRAP_RESAMPLES = 1000
+BOOTSTRAP_SEED = 20070917  # constant: figures and tables are reproducible
+
+
+def metrics_files(root: Path) -> list[Path]:
+    root = Path(root)
+    if (root / "metrics.parquet").exists():
+        return [root / "metrics.parquet"]
+    return sorted(root.rglob("metrics.parquet"))
+
+
+def collect_runs(paths: Iterable[Path]) -> pd.DataFrame:
+    """Every metrics.parquet under the given run or sweep directories, as one frame
+    (COLLECTED_SCHEMA columns plus run_wall_time, the run's wall time from run.json)."""
+    frames = []
+    for root in paths:
+        for f in metrics_files(root):
+            df = read_metrics(f).to_pandas()
+            meta = f.parent / "run.json"
+            df["run_dir"] = str(f.parent)
+            df["run_wall_time"] = (json.loads(meta.read_text())["wall_time"]
+                                   if meta.exists() else df["wall_time"].max())
+            frames.append(df)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def collected_table(runs: pd.DataFrame) -> pa.Table:
+    return pa.Table.from_pandas(runs[COLLECTED_SCHEMA.names], schema=COLLECTED_SCHEMA,
+                                preserve_index=False)
+
+
+def gap_percent_of(ret, optimal):
+    """How much worse than the optimum, in % of its magnitude (returns are negative)."""
+    return 100.0 * (optimal - ret) / np.abs(optimal)
+
+
+def _pct(gap: float) -> str:
+    return f"{gap:g}pct"
+
+
+def first_time(run: pd.DataFrame, gap_percent: float | None) -> float:
+    """Training time of the first evaluation that reached the goal (within gap_percent)."""
+    ok = run["eval_reached_goal"].to_numpy()
+    if gap_percent is not None:
+        gap = gap_percent_of(run["eval_return"], run["optimal_return"])
+        ok = ok & (gap.to_numpy() <= gap_percent)
+    idx = np.flatnonzero(ok)
+    return float(run["training_time"].iloc[idx[0]]) if len(idx) else float("nan")
+
+
+def per_run(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per run: final return, gap, first times to the goal and to within
+    GAP_THRESHOLDS % of the optimum (NaN if never), nodes at the end, wall time."""
+    rows = []
+    for run_dir, run in runs.groupby("run_dir", sort=False):
+        run = run.sort_values("training_time", kind="stable")
+        last = run.iloc[-1]
+        row = {
+            "task": last["task"], "agent": last["agent"], "seed": int(last["seed"]),
+            "final_return": last["eval_return"], "optimal_return": last["optimal_return"],
+            "gap_percent": gap_percent_of(last["eval_return"], last["optimal_return"]),
+            "reached_goal": bool(last["eval_reached_goal"]),
+            "time_to_goal": first_time(run, None),
+        }
+        for g in GAP_THRESHOLDS:
+            row[f"time_to_{_pct(g)}"] = first_time(run, g)
+        row.update({"n_nodes": int(last["n_nodes"]), "wall_time": float(last["run_wall_time"]),
+                    "run_dir": run_dir})
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values(["task", "agent", "seed"]).reset_index(drop=True)
+
+
+def bootstrap_mean_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
+                      seed: int = BOOTSTRAP_SEED):
+    """Mean over axis 0 (the seeds) and its percentile bootstrap interval: resample the
+    seeds with replacement. values: (n_seeds,) or (n_seeds, n_points). Returns mean, lo, hi.
+    Identical seeds give an interval of exactly zero width."""
+    values = np.asarray(values, dtype=float)
+    n = values.shape[0]
+    flat = values.reshape(n, -1)
+    mean = flat.mean(axis=0)
+    counts = np.random.default_rng(seed).multinomial(n, np.full(n, 1.0 / n), size=n_resamples)
+    # resampled means as mean + resampled deviations: exact zero width for identical seeds
+    means = mean + counts @ (flat - mean) / n
+    alpha = (1.0 - level) / 2.0
+    lo, hi = np.quantile(means, [alpha, 1.0 - alpha], axis=0)
+    shape = values.shape[1:]
+    return mean.reshape(shape), lo.reshape(shape), hi.reshape(shape)
+
+
+def bootstrap_median_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
+                        seed: int = BOOTSTRAP_SEED):
+    """As `bootstrap_mean_ci`, for the median: robust to a seed that never reaches the goal."""
+    values = np.asarray(values, dtype=float)
+    n = values.shape[0]
+    flat = values.reshape(n, -1)
+    idx = np.random.default_rng(seed).integers(0, n, size=(n_resamples, n))
+    medians = np.median(flat[idx], axis=1)
+    alpha = (1.0 - level) / 2.0
+    lo, hi = np.quantile(medians, [alpha, 1.0 - alpha], axis=0)
+    shape = values.shape[1:]
+    return np.median(flat, axis=0).reshape(shape), lo.reshape(shape), hi.reshape(shape)
+
+
+def _fmt(v, digits: int) -> str:
+    return "—" if v is None or np.isnan(v) else f"{v:.{digits}f}"
+
+
+def _median_of_reached(times: pd.Series) -> tuple[float, int, int]:
+    """Median over the seeds that got there, how many did, and of how many."""
+    got = times.dropna()
+    return (float(got.median()) if len(got) else float("nan")), len(got), len(times)
+
+
+def _median_k_of_n(times: pd.Series, digits: int = 1) -> str:
+    med, k, n = _median_of_reached(times)
+    return f"{_fmt(med, digits)} ({k}/{n})"
+
+
+def seed_table(runs: pd.DataFrame) -> str:
+    """Markdown table: one row per run, then the median per task/agent (the time columns
+    are medians over the seeds that got there, with k/n how many did)."""
+    table = per_run(runs)
+    head = ("| task | agent | seed | final return | gap to optimum % | time to goal (s) | "
+            "time to 5 % (s) | time to 2 % (s) | nodes | wall (s) |")
+    lines = [head, "|" + "---|" * 10]
+    for _, r in table.iterrows():
+        lines.append(f"| {r.task} | {r.agent} | {r.seed} | {r.final_return:.4f} | "
+                     f"{r.gap_percent:.2f} | {_fmt(r.time_to_goal, 1)} | "
+                     f"{_fmt(r.time_to_5pct, 1)} | {_fmt(r.time_to_2pct, 1)} | "
+                     f"{r.n_nodes} | {r.wall_time:.1f} |")
+    for (task, agent), g in table.groupby(["task", "agent"]):
+        lines.append(f"| **{task}** | **{agent}** | median of {len(g)} "
+                     f"({int(g.reached_goal.sum())}/{len(g)} reach the goal) | "
+                     f"{g.final_return.median():.4f} | {g.gap_percent.median():.2f} | "
+                     f"{_median_k_of_n(g.time_to_goal)} | {_median_k_of_n(g.time_to_5pct)} | "
+                     f"{_median_k_of_n(g.time_to_2pct)} | {g.n_nodes.median():.0f} | "
+                     f"{g.wall_time.median():.1f} |")
+    lines.append("\ntime columns of the median rows: median over the seeds that got there "
+                 "(k/n of them)")
+    lines.append(f"optimal return (oracle): {table.optimal_return.iloc[0]:.4f}")
+    return "\n".join(lines)
+
+
+def agent_summary(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per task and agent preset (SUMMARY_SCHEMA columns)."""
+    rows = []
+    for (task, agent), g in per_run(runs).groupby(["task", "agent"]):
+        optimal = float(g.optimal_return.median())
+        mean, lo, hi = bootstrap_mean_ci(g.final_return.to_numpy())
+        row = {"task": task, "agent": agent, "n_seeds": len(g), "optimal_return": optimal,
+               "final_return_mean": float(mean), "final_return_ci_low": float(lo),
+               "final_return_ci_high": float(hi),
+               "final_return_ci_half_width": float(hi - lo) / 2.0,
+               "gap_percent": float(gap_percent_of(mean, optimal))}
+        for gap in GAP_THRESHOLDS:
+            med, k, _ = _median_of_reached(g[f"time_to_{_pct(gap)}"])
+            row[f"time_to_{_pct(gap)}_median"] = med
+            row[f"n_within_{_pct(gap)}"] = k
+        row["n_nodes_median"] = float(g.n_nodes.median())
+        row["wall_time_median"] = float(g.wall_time.median())
+        rows.append(row)
+    return pd.DataFrame(rows, columns=SUMMARY_SCHEMA.names)
+
+
+def summary_table(summary: pd.DataFrame) -> pa.Table:
+    return pa.Table.from_pandas(summary, schema=SUMMARY_SCHEMA, preserve_index=False)
+
+
+def summary_markdown(summary: pd.DataFrame) -> str:
+    times = " | ".join(f"time to {g:g} % (s)" for g in GAP_THRESHOLDS)
+    lines = [f"| task | agent | seeds | final return (mean ± 95 % CI) | gap to optimum % | "
+             f"{times} | nodes | wall per run (s) |",
+             "|" + "---|" * (7 + len(GAP_THRESHOLDS))]
+    for _, r in summary.iterrows():
+        cells = [str(r.task), str(r.agent), str(r.n_seeds),
+                 f"{r.final_return_mean:.4f} ± {r.final_return_ci_half_width:.4f}",
+                 f"{r.gap_percent:.2f}"]
+        cells += [f"{_fmt(r[f'time_to_{_pct(g)}_median'], 1)} "
+                  f"({r[f'n_within_{_pct(g)}']}/{r.n_seeds})" for g in GAP_THRESHOLDS]
+        cells += [f"{r.n_nodes_median:.0f}", f"{r.wall_time_median:.1f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    optima = ", ".join(f"{t} {o:.4f}" for t, o in
+                       summary.groupby("task").optimal_return.first().items())
+    lines += ["", f"optimal return (oracle): {optima}. CI: percentile bootstrap over "
+              f"seeds ({BOOTSTRAP_RESAMPLES} resamples); gap of the mean final return; times: "
+              "first evaluation within the gap, median over the seeds that got there (k/n); "
+              "nodes at the end and wall time: medians."]
+    return "\n".join(lines)

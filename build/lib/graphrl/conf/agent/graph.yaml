@@ -1,0 +1,34 @@
+# The adaptive-state-graph agent (Neumann, Pfeiffer & Maass 2007, Algorithm 1).
+# The schedules of N_t, t_min, t_max, θexp_min and θσ are `agent.schedule`, chosen from
+# the agent/schedule group.
+defaults:
+  - graph_schema
+  - schedule: default
+  - _self_
+
+name: graph
+# β: kernel bandwidth of the exploration GP. Values of nodes inform candidates up to ~2β
+# away; 0.05 is half the puddle radius, so the GP does not smear a puddle's cost
+# over the free space next to it.
+beta: 0.05
+gp_neighbours: 10     # local GP on the 10 nearest nodes (kd-tree), not on all nodes
+gp_noise: 0.001       # keeps the Gram matrix well conditioned for nodes closer than β
+epsilon: 0.0          # ε-greedy: off; exploration is driven by Q (random edges measured worse)
+# Edges to and from all nodes within this radius (plus the node it came from): a little
+# more than the longest early sampling step, so a new node links back into the graph.
+neighbour_radius: 0.12
+goal_bias: true       # propose the nearest goal state once the goal is within one step
+# A move stopped dead (no motion at all) rules out the moves within dead_end_angle of it
+# from nodes within dead_end_radius. In the puddle worlds only the box's walls stop a move
+# dead; the values are the arm's (agent/graph_arm.yaml says why), 0.05 is 5 δ.
+dead_end_radius: 0.05
+dead_end_angle: 45.0
+# Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
+# better on puddle (README, Results), and the paper scores a candidate once.
+rescore_targets: false
+# Path shortcutting: at each visit of a node p_i on the best path, this many extra
+# candidates between its successor p_{i+1} and the chord p_i -> p_{i+2}, scored by σ like
+# any candidate but exempt from θexp_min (they lie next to p_{i+1} by construction). The
+# random steps alone left the median final gap on puddle at 2.15 %; 1 brought it to
+# 1.57 % over 10 seeds (README, Results). 0: only the paper's random steps.
+shortcut_candidates: 1

@@ -1,0 +1,19 @@
+# The graph agent with its lengths scaled to the arm's joint space (radians; the joint box
+# is 2π x 5 x 5, against the puddle world's 1 x 1). Everything else as in `graph`.
+# `task=arm3` selects it (graphrl/conf/task/arm3.yaml).
+defaults:
+  - graph
+  - override schedule: arm
+  - _self_
+
+name: graph_arm
+# β: three times the puddle value: the cost varies over tenths of a radian (the CoM moves
+# slowly with the joints), and the obstacles are excluded by contact, not smeared by the GP.
+beta: 0.15
+# a little more than the longest early step (0.3 rad, conf/schedule/arm.yaml)
+neighbour_radius: 0.35
+# a move stopped dead at an obstacle also rules out the moves within 45° of it from the
+# nodes within 0.05 rad (5 δ): without this the agent spends most of its time pressing
+# into the same obstacle from neighbouring nodes (measured: 2,640 blocked moves in 900 s)
+dead_end_radius: 0.05
+dead_end_angle: 45.0

@@ -1,0 +1,12 @@
+# Greedy search on uniformly sampled nodes, the paper's "Uniform" baseline (Fig. 3a):
+# 1000 nodes drawn once in the box (+ start and goal nodes), joined within a radius by the
+# local controller, optimistic edge rewards replaced by observed ones after every step.
+defaults:
+  - uniform_schema
+
+name: uniform_1000
+n_nodes: 1000         # the paper's larger uniform graph
+# Join nodes closer than this: sqrt(18 / (pi * n)) gives ~18 neighbours per node in the
+# unit square, well above the connectivity threshold of a random geometric graph, and
+# enough directions that straight stretches of the best path are not forced to zigzag.
+radius: 0.075

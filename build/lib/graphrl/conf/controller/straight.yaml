@@ -1,0 +1,12 @@
+# Straight line at full speed, open loop (the spec's default local controller).
+defaults:
+  - controller_schema
+
+# δ: arrival radius and the edge-replacement distance of Algorithm 1 (line 16). 1 % of
+# the box: far below the node spacing the graph reaches, and below v_max * interval so
+# the controller never stops an interval early.
+delta: 0.01
+feedback: false
+interval: 0.05        # control interval (s), as in the spec
+timeout_factor: 1.5   # give up after 1.5 x planned duration + timeout_extra
+timeout_extra: 0.05

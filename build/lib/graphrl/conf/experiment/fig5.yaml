@@ -1,0 +1,25 @@
+# @package _global_
+# Figure 5 of the paper: the graph agent against prioritized sweeping at three grid
+# densities on the 3-link arm, 10 seeds each, same budget for every agent. Figure 4 is
+# drawn from the graph agent's seed-0 run.
+#   graphrl train -m experiment=fig5        (or: make figures)
+defaults:
+  - override /task: arm3   # which also selects the arm-scaled graph agent and schedules
+
+progress: false
+train:
+  # Chosen: the graph agent first reaches the goal after about 800 s and keeps refining;
+  # 3000 s lets every agent's curve flatten (README).
+  max_training_time: 3000
+  eval_every: 5
+snapshots:
+  first_goal: true
+
+hydra:
+  sweeper:
+    params:
+      agent: graph_arm,ps_arm_coarse,ps_arm_medium,ps_arm_fine
+      seed: range(10)
+  sweep:
+    dir: outputs/experiments/fig5
+    subdir: ${hydra:runtime.choices.agent}_s${seed}

@@ -1,0 +1,51 @@
+# graphrl train: one run of an agent on a task. Every key can be overridden on the
+# command line (`graphrl train task.penalty=200 seed=3`); `-m` sweeps.
+defaults:
+  - train_schema
+  - agent: graph
+  # after the agent: a task may choose the agent that suits its scale (task/arm3.yaml);
+  # the command line still wins (`task=arm3 agent=ps_arm_fine`)
+  - task: puddle
+  - controller: straight
+  - _self_
+  # a variant (conf/variant/, `# @package _global_`) may also set the controller and the
+  # evaluation, so it comes after this file's own values
+  - variant: none
+  # an experiment config (conf/experiment/, `# @package _global_`) overrides all of the above
+  - experiment: null
+  - override hydra/launcher: joblib
+
+seed: 0
+train:
+  # Seconds of agent movement. The paper's Fig. 3 reports learning curves over training
+  # time; this is enough for the graph agent to converge on puddle (see README).
+  max_training_time: 900
+  max_episodes: 100000
+  eval_every: 5
+  eval_rollouts: 1   # averaged rollouts per evaluation (the noise experiment uses more)
+oracle:
+  # grid points on the longest side, coarse to fine (the finest two are compared);
+  # null: the task's own `oracle_grids`
+  resolutions: null
+  cache_dir: outputs/.cache/oracle  # relative to the directory graphrl was started from
+snapshots:            # save the graph during training (Fig. 2): at these training times,
+  times: []           # and when the greedy policy first reaches the goal
+  first_goal: false
+progress: true
+
+hydra:
+  launcher:
+    # multirun jobs run in parallel, one process per core; each seeds its own generators
+    # from its config, so results do not depend on n_jobs
+    n_jobs: ${oc.env:GRAPHRL_JOBS,-1}   # -1: one job per core
+  job:
+    name: train
+    env_set:
+      OMP_NUM_THREADS: "1"       # one BLAS thread per worker
+      OPENBLAS_NUM_THREADS: "1"
+      MKL_NUM_THREADS: "1"
+  run:
+    dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}_${hydra:runtime.choices.task}_${hydra:runtime.choices.agent}_s${seed}
+  sweep:
+    dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}_${hydra:runtime.choices.agent}_s${seed}

@@ -1,0 +1,96 @@
+"""The optimal return of a deterministic task, cached per task config.
+
+The oracle is the only code besides the environment that sees the hidden parts of a task.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from graphrl.analysis.results import write_json
+from graphrl.oracle.fmm import oracle_return
+from graphrl.oracle.path import descend, refine, resample
+from graphrl.params import ConfigError
+from graphrl.tasks.registry import Task
+
+DEFAULT_RESOLUTIONS = (501, 1001, 2001)
+TOLERANCE = 0.002  # the refinement check: the two finest grids agree to 0.2 %
+
+
+def task_key(spec: Mapping[str, Any], resolutions: Sequence[int]) -> str:
+    blob = json.dumps({"task": spec, "resolutions": list(resolutions)}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[float, int]:
+    """Return of the finest grid's path after refinement, executed in the hidden world.
+
+    Only for tasks with obstacles, where fast marching converges at first order (see
+    `graphrl.oracle.path`). The path is replayed segment by segment at full speed; a replay
+    that ends in contact or outside the goal does not count (-inf).
+    """
+    prior = task.prior
+    w = np.vstack([prior.start, descend(T, axes, prior.start)])
+    rng = np.random.default_rng(0)  # the oracle is a fixed function of the task
+    for spacing in (0.05, 0.025):
+        try:
+            w, _ = refine(resample(w, spacing), task.cost_rate, task.blocked, prior.in_goal,
+                          prior.lo, prior.hi, prior.v_max, rng, resolution=0.001,
+                          step=spacing / 2)
+        except ValueError:  # a resampled segment grazes an obstacle: keep the last path
+            continue
+    world = task.make_world(rng)
+    reward = 0.0
+    for a, b in zip(w[:-1], w[1:], strict=True):
+        length = float(np.linalg.norm(b - a))
+        # the oracle may drive the hidden world directly: full speed along the segment
+        reward += world.hold((b - a) * (prior.v_max / length), length / prior.v_max)
+        if not np.allclose(world.state, b, atol=1e-9):
+            return float("-inf"), len(w)
+    return (reward if bool(prior.in_goal(world.state)) else float("-inf")), len(w)
+
+
+def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
+    prior = task.prior
+    finest: dict[str, Any] = {}
+    try:
+        sol = oracle_return(task.cost_rate, prior.goal.signed_distance, prior.lo, prior.hi,
+                            prior.start, tuple(resolutions), blocked=task.blocked,
+                            on_finest=lambda T, axes: finest.update(T=T, axes=axes))
+    except ValueError as err:
+        raise ConfigError(f"oracle: {err}") from None
+    result = {
+        "task": task.name,
+        "optimal_return": sol.optimal_return,
+        "grid_size": list(sol.grid_shape),
+        "refinement_difference": sol.refinement_difference,
+        "converged": bool(sol.refinement_difference <= TOLERANCE),
+        "returns": list(sol.returns),
+        "grid_shapes": [list(s) for s in sol.grid_shapes],
+        "resolutions": list(resolutions),
+        "fmm_return": sol.optimal_return,
+    }
+    if task.blocked is not None and finest:
+        path_return, n_waypoints = refined_return(task, finest["T"], finest["axes"])
+        # an executed path's return is achievable, so the better of the two is the reference
+        result |= {"refined_return": path_return, "refined_waypoints": n_waypoints,
+                   "optimal_return": max(sol.optimal_return, path_return)}
+    return result
+
+
+def cached(task: Task, spec: Mapping[str, Any], cache_dir: Path,
+           resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
+    """The oracle for this exact task config, computed once and then read from the cache."""
+    key = task_key(spec, resolutions)
+    path = Path(cache_dir) / f"{task.name}-{key}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    result = compute(task, resolutions) | {"task_key": key, "task_config": dict(spec)}
+    write_json(result, path)
+    return result

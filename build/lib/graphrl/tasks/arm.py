@@ -1,0 +1,280 @@
+"""The planar 3-link arm of the paper's Sec. 5.2, reaching under static stability constraints.
+
+State: joint angles q = (q1, q2, q3); q1 is the upper arm's angle from the +x axis, q2 and q3
+are relative angles. The body is a point mass at the origin and each link's mass sits at its
+midpoint, so the centre of mass m(q) is a weighted mean of the link midpoints. The hidden
+environment knows the obstacles (axis-aligned rectangles) and the stability cost; the agent
+only gets the goal test (tip in a disk) and V̂ by inverse kinematics (`TipDisk`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from graphrl.params import ConfigError, positive, vector
+from graphrl.tasks.base import HiddenEnvironment
+from graphrl.tasks.goals import GoalRegion
+
+
+@dataclass(frozen=True)
+class RectangleParams:
+    """An axis-aligned obstacle [lo, hi] in the plane."""
+
+    lo: list[float]
+    hi: list[float]
+
+    def __post_init__(self) -> None:
+        vector(self, "lo", 2)
+        vector(self, "hi", 2)
+        if any(a > b for a, b in zip(self.lo, self.hi, strict=True)):
+            raise ConfigError("", f"lo={self.lo} must be <= hi={self.hi} in every axis")
+
+
+@dataclass(frozen=True)
+class TipGoalParams:
+    """The tip's goal disk in the plane."""
+
+    center: list[float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        vector(self, "center", 2)
+        positive(self, "radius")
+
+
+@dataclass(frozen=True)
+class ArmTaskParams:
+    """The planar 3-link arm (tasks.md `arm3`): every constant of the spec is a key; the
+    values and the chosen layout are in graphrl/conf/task/arm3.yaml."""
+
+    start: list[float]
+    goal: TipGoalParams
+    obstacles: list[RectangleParams]
+    link_lengths: list[float]   # upper arm, fore arm, hand (m)
+    link_masses: list[float]    # each at its link's midpoint (kg)
+    body_mass: float            # point mass at the origin (kg)
+    joint_lo: list[float]
+    joint_hi: list[float]
+    neutral: list[float]        # half-widths of the CoM's neutral zone (m)
+    support: list[float]        # half-widths of the support polygon (m)
+    stability_weight: float
+    v_max: float                # rad/s, on the Euclidean norm of q̇
+    max_episode_time: float
+    oracle_grids: list[int]     # the oracle's 3-D grids (points on the longest side)
+    kind: str = "arm3"
+
+    def __post_init__(self) -> None:
+        for key, dim in (("start", 3), ("link_lengths", 3), ("link_masses", 3),
+                         ("joint_lo", 3), ("joint_hi", 3), ("neutral", 2), ("support", 2)):
+            vector(self, key, dim)
+        if min(self.link_lengths) <= 0 or min(self.link_masses) < 0:
+            raise ConfigError("", f"link_lengths={self.link_lengths} must be > 0 and "
+                                  f"link_masses={self.link_masses} >= 0")
+        lo, hi = np.asarray(self.joint_lo), np.asarray(self.joint_hi)
+        if np.any(lo >= hi) or lo[0] < -np.pi - 1e-9 or hi[0] > np.pi + 1e-9:
+            raise ConfigError("", f"joint_lo={self.joint_lo} must be < joint_hi="
+                                  f"{self.joint_hi}, with q1 within [-pi, pi] (no wrap-around)")
+        if min(self.neutral) <= 0 or any(s <= n for s, n in zip(self.support, self.neutral,
+                                                                  strict=True)):
+            raise ConfigError("", f"support={self.support} must exceed "
+                                  f"neutral={self.neutral} > 0 on both axes")
+        positive(self, "body_mass", "v_max", "max_episode_time")
+        positive(self, "stability_weight", allow_zero=True)
+
+
+@dataclass(frozen=True)
+class ArmBody:
+    """Link lengths and masses (m, kg) and the body's point mass."""
+
+    lengths: tuple[float, float, float]
+    masses: tuple[float, float, float]
+    body_mass: float
+
+    @property
+    def reach(self) -> float:
+        return float(sum(self.lengths))
+
+
+def joint_positions(q: np.ndarray, body: ArmBody) -> np.ndarray:
+    """Shoulder, elbow, wrist and tip positions, shape (..., 4, 2)."""
+    q = np.asarray(q, dtype=float)
+    angles = np.cumsum(q, axis=-1)  # absolute link angles
+    links = np.asarray(body.lengths)[:, None] * np.stack([np.cos(angles), np.sin(angles)], -1)
+    tips = np.cumsum(links, axis=-2)
+    return np.concatenate([np.zeros(q.shape[:-1] + (1, 2)), tips], axis=-2)
+
+
+def centre_of_mass(q: np.ndarray, body: ArmBody) -> np.ndarray:
+    """m(q), shape (..., 2): body at the origin, each link's mass at its midpoint."""
+    p = joint_positions(q, body)
+    mid = (p[..., :-1, :] + p[..., 1:, :]) / 2
+    masses = np.asarray(body.masses)
+    return np.einsum("l,...lk->...k", masses, mid) / (body.body_mass + masses.sum())
+
+
+def stability_cost_rate(q: np.ndarray, body: ArmBody, neutral: np.ndarray, support: np.ndarray,
+                        weight: float) -> np.ndarray:
+    """c(q) = 1 + w Σ_axis (max(0, |m_a| - n_a) / (s_a - n_a))²."""
+    m = np.abs(centre_of_mass(np.atleast_2d(q), body))
+    excess = np.maximum(0.0, m - neutral) / (support - neutral)
+    return 1.0 + weight * np.sum(excess ** 2, axis=-1)
+
+
+def segments_meet_rectangles(a: np.ndarray, b: np.ndarray, lo: np.ndarray,
+                             hi: np.ndarray) -> np.ndarray:
+    """Whether segment a-b meets the closed rectangle [lo, hi]; a, b (..., 2), lo, hi (k, 2).
+
+    Slab clipping (Liang-Barsky): the segment's parameter interval inside each axis slab,
+    intersected over both axes and [0, 1]. Returns shape (..., k).
+    """
+    a, b = a[..., None, :], b[..., None, :]
+    d = b - a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (lo - a) / d, (hi - a) / d
+    t_enter = np.where(d == 0, np.where((a >= lo) & (a <= hi), -np.inf, np.inf),
+                       np.minimum(t1, t2))
+    t_exit = np.where(d == 0, np.where((a >= lo) & (a <= hi), np.inf, -np.inf),
+                      np.maximum(t1, t2))
+    enter = np.maximum(np.max(t_enter, axis=-1), 0.0)
+    leave = np.minimum(np.min(t_exit, axis=-1), 1.0)
+    return enter <= leave
+
+
+def collides(q: np.ndarray, body: ArmBody, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Whether any link segment meets any rectangle; q (..., 3) -> (...)."""
+    if len(lo) == 0:
+        return np.zeros(np.shape(q)[:-1], dtype=bool)
+    p = joint_positions(q, body)
+    hits = segments_meet_rectangles(p[..., :-1, :], p[..., 1:, :], lo, hi)  # (..., 3, k)
+    return np.any(hits, axis=(-2, -1))
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+def inverse_kinematics(tips: np.ndarray, hand_angles: np.ndarray, body: ArmBody,
+                       lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """All joint configurations within [lo, hi] that put the tip at one of `tips` (n, 2) with
+    the hand at one of `hand_angles` (m,), both elbow branches; shape (k, 3)."""
+    l1, l2, l3 = body.lengths
+    phi = hand_angles[None, :]
+    wx = tips[:, None, 0] - l3 * np.cos(phi)
+    wy = tips[:, None, 1] - l3 * np.sin(phi)
+    cos_q2 = (wx ** 2 + wy ** 2 - l1 ** 2 - l2 ** 2) / (2 * l1 * l2)
+    ok = np.abs(cos_q2) <= 1.0
+    wx, wy, cos_q2, phi = wx[ok], wy[ok], cos_q2[ok], np.broadcast_to(phi, ok.shape)[ok]
+    out = []
+    for sign in (1.0, -1.0):
+        q2 = sign * np.arccos(cos_q2)
+        q1 = np.arctan2(wy, wx) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+        q1 = _wrap(q1)
+        q3 = _wrap(phi - q1 - q2)
+        out.append(np.column_stack([q1, q2, q3]))
+    q = np.vstack(out)
+    return q[np.all((q >= lo) & (q <= hi), axis=1)]
+
+
+@dataclass(frozen=True, eq=False)
+class TipDisk(GoalRegion):
+    """Goal region in joint space: the configurations whose tip lies in a disk.
+
+    Membership is forward kinematics. `distance` (for V̂) and `nearest_point` are inverse
+    kinematics: the joint-space distance to a dense sample of the goal boundary (tip on the
+    circle, every hand angle, both elbows, within the joint limits) minus the sample's
+    covering radius, so the estimate never exceeds the true distance (V̂ stays optimistic).
+    Obstacles and stability are ignored, as the paper's V̂ does.
+    """
+
+    center: np.ndarray
+    radius: float
+    body: ArmBody
+    lo: np.ndarray
+    hi: np.ndarray
+    n_circle: int = 180
+    n_hand: int = 720
+    _samples: dict = field(default_factory=dict, repr=False)
+
+    def contains(self, x: np.ndarray) -> np.ndarray:
+        return self.tip_offset(x) <= self.radius
+
+    def tip_offset(self, x: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(joint_positions(x, self.body)[..., -1, :] - self.center, axis=-1)
+
+    def signed_distance(self, x: np.ndarray) -> np.ndarray:
+        # for the oracle's level set only: negative exactly where the tip is in the disk
+        return self.tip_offset(x) - self.radius
+
+    def _boundary(self, tip_margin: float) -> tuple[cKDTree, np.ndarray, float]:
+        key = round(float(tip_margin), 9)
+        if key not in self._samples:
+            r = max(self.radius - tip_margin, 0.0)
+            a = np.linspace(0, 2 * np.pi, self.n_circle, endpoint=False)
+            tips = self.center + r * np.column_stack([np.cos(a), np.sin(a)])
+            hand = np.linspace(-np.pi, np.pi, self.n_hand, endpoint=False)
+            q = inverse_kinematics(tips, hand, self.body, self.lo, self.hi)
+            if not len(q):
+                raise ValueError(f"the goal disk at {self.center.tolist()} is out of reach")
+            tree = cKDTree(q)
+            # covering radius of the sample on the boundary manifold: every boundary point
+            # lies within about one sample spacing of a sample
+            spacing = float(np.max(tree.query(q, k=2)[0][:, 1]))
+            self._samples[key] = (tree, q, spacing)
+        return self._samples[key]
+
+    def sample_distance(self, x: np.ndarray) -> np.ndarray:
+        """Joint-space distance to the nearest boundary sample (at least the true distance)."""
+        x = np.asarray(x, dtype=float)
+        tree, _, _ = self._boundary(0.0)
+        return tree.query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
+
+    def distance(self, x: np.ndarray) -> np.ndarray:
+        _, _, spacing = self._boundary(0.0)
+        return np.where(self.contains(x), 0.0,
+                        np.maximum(self.sample_distance(x) - spacing, 0.0))
+
+    def nearest_point(self, x: np.ndarray, margin: float = 1e-6) -> np.ndarray:
+        # a joint-space margin m moves the tip by at most reach * m
+        x = np.asarray(x, dtype=float)
+        tree, q, _ = self._boundary(self.body.reach * margin)
+        near = q[tree.query(x.reshape(-1, 3))[1]].reshape(x.shape)
+        return np.where(self.contains(x)[..., None], x, near)
+
+
+@dataclass(frozen=True)
+class Rectangles:
+    """Axis-aligned obstacles, rectangle i = [lo[i], hi[i]]."""
+
+    lo: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    hi: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+
+
+@dataclass(kw_only=True)
+class ArmWorld(HiddenEnvironment):
+    """Hidden part of arm3: obstacles, the stability cost, and the joint limits (the
+    values come from the task's parameters, `ArmTaskParams`)."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    body: ArmBody
+    obstacles: Rectangles
+    neutral: np.ndarray
+    support: np.ndarray
+    weight: float
+
+    def cost_rate(self, points: np.ndarray) -> np.ndarray:
+        return stability_cost_rate(points, self.body, self.neutral, self.support, self.weight)
+
+    def advance(self, x: np.ndarray, u: np.ndarray, taus: np.ndarray) -> np.ndarray:
+        # joint limits clip like walls; the sub-steps are <= 0.001 rad apart, finer than the
+        # spec's 0.01 rad, and every one is checked: at the first colliding configuration the
+        # arm stays at the last free one for the rest of the interval
+        path = np.clip(x + taus[:, None] * u, self.lo, self.hi)
+        hit = collides(path, self.body, self.obstacles.lo, self.obstacles.hi)
+        if np.any(hit):
+            first = int(np.argmax(hit))
+            path[first:] = path[max(first - 1, 0)]
+        return path

@@ -1,0 +1,94 @@
+"""The continuous-time puddle world (Boyan & Moore 1995; Sutton 1996)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from graphrl.params import one_of, positive, vector
+from graphrl.tasks.base import HiddenEnvironment
+from graphrl.tasks.goals import GoalParams
+
+
+@dataclass(frozen=True)
+class PuddleParams:
+    """A capsule puddle in a config: the segment a-b and the radius around it."""
+
+    a: list[float]
+    b: list[float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        vector(self, "a", 2)
+        vector(self, "b", 2)
+        positive(self, "radius")
+
+
+@dataclass(frozen=True)
+class PuddleTaskParams:
+    """The puddle family (tasks.md `puddle`, `puddle_maze`); values in graphrl/conf/task/."""
+
+    start: list[float]
+    goal: GoalParams
+    puddles: list[PuddleParams]
+    penalty: float            # cost rate per unit of puddle depth
+    combine: str              # max: the deepest puddle counts (RLPy); sum (RL-Library)
+    v_max: float
+    max_episode_time: float
+    oracle_grids: list[int]   # the oracle's grid points on the longest side, coarse to fine
+    kind: str = "puddle"
+
+    def __post_init__(self) -> None:
+        vector(self, "start", 2)
+        positive(self, "penalty", allow_zero=True)
+        one_of(self, "combine", ("max", "sum"))
+        positive(self, "v_max", "max_episode_time")
+
+
+@dataclass(frozen=True)
+class Puddle:
+    """A capsule: all points within `radius` of the segment a-b."""
+
+    a: np.ndarray
+    b: np.ndarray
+    radius: float
+
+
+def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point (n, d) to the segment a-b."""
+    ab = b - a
+    denom = float(ab @ ab)
+    t = np.zeros(len(points)) if denom == 0.0 else np.clip((points - a) @ ab / denom, 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
+
+
+def puddle_cost_rate(points: np.ndarray, puddles: tuple[Puddle, ...], penalty: float,
+                     combine: str) -> np.ndarray:
+    """c(x) = 1 + penalty * (max or sum over puddles of depth), depth = max(0, r - dist)."""
+    points = np.atleast_2d(points)
+    if not puddles:
+        return np.ones(len(points))
+    depth = np.stack([np.maximum(0.0, p.radius - segment_distance(points, p.a, p.b))
+                      for p in puddles])
+    combined = depth.max(axis=0) if combine == "max" else depth.sum(axis=0)
+    return 1.0 + penalty * combined
+
+
+@dataclass(kw_only=True)
+class PuddleWorld(HiddenEnvironment):
+    """Hidden part of the puddle task: puddles, penalty and the walls of the box (the
+    values come from the task's parameters, `PuddleTaskParams`)."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    puddles: tuple[Puddle, ...]
+    penalty: float
+    combine: str
+
+    def cost_rate(self, points: np.ndarray) -> np.ndarray:
+        return puddle_cost_rate(points, self.puddles, self.penalty, self.combine)
+
+    def advance(self, x: np.ndarray, u: np.ndarray, taus: np.ndarray) -> np.ndarray:
+        # clipping a straight motion to a box is exactly sliding along its walls
+        return np.clip(x + taus[:, None] * u, self.lo, self.hi)
