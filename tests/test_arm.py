@@ -112,6 +112,7 @@ def test_arm_stops_at_contact(arm):
     assert tr.reward <= -tr.duration
 
 
+@pytest.mark.slow
 def test_inverse_kinematics_value_is_optimistic(arm):
     """V̂ never promises less than the true cost to go: -V̂ <= oracle T at sampled states,
     and the IK distance is below the distance to a 4x denser IK sample of the goal."""
@@ -160,6 +161,7 @@ def test_bad_arm_config_names_the_value(compose_cfg, override, fragment):
         build_run_task(compose_cfg("task=arm3", override), label="arm3")
 
 
+@pytest.mark.slow
 def test_arm_run_end_to_end_and_figure_4(compose_cfg, tmp_path):
     from graphrl.analysis.graph_plots import write_graph_figure
     from graphrl.app.main import run_train

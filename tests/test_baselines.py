@@ -375,6 +375,7 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
                           timeout=600)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset, table", [
     ("ps_coarse", "ps_model"), ("uniform_500", "graph_edges"), ("td", "td_weights")])
 def test_cli_train_and_evaluate_reproduce(tmp_path, preset, table):

@@ -10,7 +10,9 @@ from pathlib import Path
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+from typer.testing import CliRunner
 
+from graphrl.app.cli import app
 from graphrl.app.main import run_train
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
@@ -26,6 +28,7 @@ def fast(tmp_path: Path) -> list[str]:
             "progress=false"]
 
 
+@pytest.mark.slow
 def test_same_seed_identical_results(compose_cfg, tmp_path):
     cfg = compose_cfg("train.max_training_time=40", "seed=7")
     run_train(cfg, tmp_path / "a")
@@ -55,6 +58,7 @@ def test_metrics_schema(compose_cfg, tmp_path):
     assert not list(tmp_path.glob(".*.tmp"))  # no temporary files left behind
 
 
+@pytest.mark.slow
 def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path):
     run_dir = tmp_path / "run"
     proc = graphrl("train", "train.max_training_time=120", f"hydra.run.dir={run_dir}",
@@ -81,29 +85,42 @@ def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path):
     ("agent=ps_fine schedule.t_min.start=99", "schedule.t_min.start"),
     ("agent=ps_fine agent.schedule.t_min.start=99", "agent.schedule"),
     ("agent.dead_end_radius=-1", "agent.dead_end_radius=-1.0 is out of range"),
-    ("agent.schedule.t_min.start=-1", "agent.schedule.t_min.start=-1.0 is out of range"),
+    ("agent.schedule.theta_exp_min.end=2", "agent.schedule.theta_exp_min.end=2.0 is out of range"),
 ])
-def test_bad_override_exits_2_with_one_line(tmp_path, override, needle):
-    proc = graphrl("train", *override.split(), *fast(tmp_path), cwd=tmp_path)
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0], proc.stderr
-    assert "Traceback" not in proc.stderr
+def test_bad_override_exits_2_with_one_line(tmp_path, monkeypatch, override, needle):
+    # in-process (the pre-check fails before Hydra starts); the shell is tested below
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(app, ["train", *override.split(), *fast(tmp_path)])
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], result.stderr
+    assert "Traceback" not in result.stderr
     assert not (tmp_path / "outputs" / "runs").exists()
 
 
+@pytest.mark.slow
+def test_bad_override_from_the_shell_exits_2_with_one_line(tmp_path):
+    proc = graphrl("train", "task.penalty=-1", *fast(tmp_path), cwd=tmp_path)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        "error: task.penalty=-1.0 is out of range: must be >= 0"]
+
+
+@pytest.mark.slow
 def test_evaluate_missing_run_dir_exits_2(tmp_path):
     proc = graphrl("evaluate", str(tmp_path / "nope"), cwd=tmp_path)
     assert proc.returncode == 2
     assert len(proc.stderr.strip().splitlines()) == 1 and "nope" in proc.stderr
 
 
+@pytest.mark.slow
 def test_cfg_job_prints_config(tmp_path):
     proc = graphrl("train", "--cfg", "job", "task.penalty=7", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "penalty: 7" in proc.stdout
 
 
+@pytest.mark.slow
 def test_oracle_cli_writes_oracle_json(tmp_path):
     out = tmp_path / "oracle"
     proc = graphrl("oracle", f"hydra.run.dir={out}", "oracle.resolutions=[201,401]",

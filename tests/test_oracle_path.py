@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from graphrl.oracle.fmm import grid_shape_for_resolution, solve_time_to_goal
 from graphrl.oracle.path import descend, refine, resample, segment_costs
@@ -29,6 +30,7 @@ def in_goal(p):
     return goal_sd(p) <= 0
 
 
+@pytest.mark.slow
 def test_refined_path_is_feasible_and_near_the_taut_string():
     # shortest path: to the wall's top corners, across, then straight to the goal disk
     corner_a, corner_b = np.array([0.45, 0.7]), np.array([0.55, 0.7])

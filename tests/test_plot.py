@@ -45,6 +45,7 @@ def sweep(tmp_path) -> Path:
     return root
 
 
+@pytest.mark.slow
 def test_plot_cli_writes_figures_and_tables(sweep, tmp_path):
     out = tmp_path / "figs"
     proc = graphrl("plot", str(sweep), "--out", str(out), "--name", "t", "--title", "test",
@@ -78,12 +79,14 @@ def test_plot_cli_writes_figures_and_tables(sweep, tmp_path):
     assert not list(out.glob(".*.tmp"))
 
 
+@pytest.mark.slow
 def test_plot_default_name_and_out(sweep, tmp_path):
     proc = graphrl("plot", str(sweep / "0_graph_s0"), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "outputs" / "figures" / "0_graph_s0.png").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("make", ["missing", "empty"])
 def test_plot_bad_path_exits_2_with_one_line(tmp_path, make):
     path = tmp_path / "nope"
@@ -122,6 +125,7 @@ def test_bootstrap_median_ignores_one_failed_seed():
     np.testing.assert_array_equal(bootstrap_median_ci(np.full((6, 3), 2.0))[1], 2.0)
 
 
+@pytest.mark.slow
 def test_plot_statistic_must_be_mean_or_median(sweep, tmp_path):
     proc = graphrl("plot", str(sweep), "--out", str(tmp_path / "figs"), "--statistic", "mode",
                    cwd=tmp_path)
@@ -144,6 +148,7 @@ def test_collected_frame_has_run_dirs(sweep):
     assert isinstance(runs, pd.DataFrame) and runs.run_dir.nunique() == 3
 
 
+@pytest.mark.slow
 def test_graph_snapshots_and_figure(compose_cfg, tmp_path):
     from graphrl.app.main import run_train
 

@@ -27,6 +27,7 @@ def test_noise_variant_selects_feedback_and_averages(compose_cfg):
     assert task.prior.controller.feedback
 
 
+@pytest.mark.slow
 def test_noise_is_seeded_and_reproducible(compose_cfg, tmp_path):
     overrides = ("variant=noise", "train.max_training_time=30", "train.eval_rollouts=3")
     for name, seed in (("a", 1), ("b", 1), ("c", 2)):

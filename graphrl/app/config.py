@@ -81,7 +81,14 @@ def _thawed(cls: type) -> type:
         elif f.default_factory is not dataclasses.MISSING:
             spec["default_factory"] = f.default_factory
         fields.append((f.name, _thawed_type(hints[f.name]), dataclasses.field(**spec)))
-    twin = dataclasses.make_dataclass(cls.__name__, fields)
+    # importable by name (graphrl.app.config.<Name>Schema): multirun launchers pickle the
+    # config store to their workers, and a class pickled by value would lose the identity
+    # of dataclasses.MISSING that tells OmegaConf a field has no default
+    name = f"{cls.__name__}Schema"
+    twin = dataclasses.make_dataclass(name, fields)
+    twin.__module__ = __name__
+    twin.__qualname__ = name
+    globals()[name] = twin
     _THAWED[cls] = twin
     return twin
 

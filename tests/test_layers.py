@@ -1,0 +1,44 @@
+"""The layers: agents import nothing that knows the hidden world, the library no Hydra."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import pytest
+
+# What an agent may import: the agents themselves, the prior's side of a task, parameters.
+AGENT_MAY_IMPORT = ("graphrl", "graphrl.agents", "graphrl.params", "graphrl.tasks",
+                    "graphrl.tasks.base", "graphrl.tasks.goals")
+
+
+def fresh_imports(module: str) -> set[str]:
+    """The graphrl modules and the third-party roots that importing `module` loads, in a
+    clean import state (restored afterwards, so other tests keep their module objects)."""
+    saved = dict(sys.modules)
+    try:
+        for name in [m for m in sys.modules if m.split(".")[0] in ("graphrl", "hydra",
+                                                                   "omegaconf")]:
+            del sys.modules[name]
+        before = set(sys.modules)
+        importlib.import_module(module)
+        return set(sys.modules) - before
+    finally:
+        sys.modules.clear()
+        sys.modules.update(saved)
+
+
+def test_agents_import_no_hidden_task_module():
+    loaded = {m for m in fresh_imports("graphrl.agents") if m.startswith("graphrl")}
+    allowed = {m for m in loaded if m in AGENT_MAY_IMPORT or m.startswith("graphrl.agents.")}
+    # puddle, arm, registry, oracle, training, app, analysis: each would reach the world
+    assert loaded == allowed, f"agents load {sorted(loaded - allowed)}"
+    assert "graphrl.agents.graph.agent" in loaded and "graphrl.agents.baselines.ps" in loaded
+
+
+@pytest.mark.parametrize("module", ["graphrl.agents", "graphrl.tasks.registry",
+                                    "graphrl.training", "graphrl.oracle", "graphrl.analysis.plots"])
+def test_library_knows_nothing_of_hydra(module):
+    loaded = fresh_imports(module)
+    assert not {m for m in loaded if m.split(".")[0] in ("hydra", "omegaconf")}
+    assert not {m for m in loaded if m.startswith("graphrl.app")}
