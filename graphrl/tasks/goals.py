@@ -115,10 +115,10 @@ class GoalParams:
                 raise ConfigError(key, f" is missing: a {self.kind} goal needs "
                                        f"{' and '.join(need)}")
         for key in sum(self.KEYS.values(), ()):
-            if key not in need and getattr(self, key) is not None:
-                # nothing is accepted and ignored: a key of another kind of goal is a mistake
-                raise ConfigError(key, f" is not a key of a {self.kind} goal (it has "
-                                       f"{' and '.join(need)}); remove it with ~task.goal.{key}")
+            if key not in need:
+                # `task.goal={kind: disk, ...}` merges into the preset's half-plane: the keys
+                # of the other kinds are what the goal replaced, so they are dropped here
+                object.__setattr__(self, key, None)
 
     def region(self, dim: int) -> GoalRegion:
         def vec(key: str) -> np.ndarray:
