@@ -15,8 +15,9 @@ from scipy.sparse.csgraph import dijkstra
 from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent
-from graphrl.agents.graph.agent import Action
-from graphrl.agents.graph.exploration import EDGE, shortcut_points
+from graphrl.agents.graph.additions.shortcuts import shortcut_points
+from graphrl.agents.graph.queue import EDGE
+from graphrl.agents.graph.selection import Action
 from graphrl.app.main import plain
 from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment
 from graphrl.tasks.puddle import Puddle
@@ -36,10 +37,10 @@ def test_edge_replaced_when_motion_is_clipped_at_a_wall(compose_cfg, puddle_task
     env = EnvironmentInterface(world)
     g = agent.graph
     # put the agent at (0.7, 0.5) and give it an optimistic edge to (0.9, 0.5), behind the wall
-    a = agent.insert_new_node(np.array([0.7, 0.5]), came_from=0)
+    a = agent.insert_new_node(np.array([0.7, 0.5]), came_from=0).node
     world.start = np.array([0.7, 0.5])
     env.reset()
-    b = agent.insert_new_node(np.array([0.9, 0.5]), came_from=a)
+    b = agent.insert_new_node(np.array([0.9, 0.5]), came_from=a).node
     agent.replan()
     assert g.edge_id(a, b) is not None and not g.visited[g.edge_id(a, b)]
 
@@ -81,8 +82,8 @@ def reference_costs(agent, planner, visited_only, forward, from_goal=True):
 
 def check_planners(agent):
     for planner, visited_only, forward, from_goal in (
-            (agent.V, False, False, True), (agent.V_exp, False, False, False),
-            (agent.C, True, True, True)):
+            (agent.planners.V, False, False, True), (agent.planners.V_exp, False, False, False),
+            (agent.planners.C, True, True, True)):
         ref = reference_costs(agent, planner, visited_only, forward, from_goal)
         got = planner.costs()
         assert np.array_equal(np.isfinite(ref), np.isfinite(got))
@@ -228,22 +229,22 @@ def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
     world = HiddenWallWorld(start=np.array([0.8, 0.5]), rng=np.random.default_rng(0))
     env = EnvironmentInterface(world)
     g = agent.graph
-    a = agent.insert_new_node(np.array([0.8, 0.5]), came_from=0)
+    a = agent.insert_new_node(np.array([0.8, 0.5]), came_from=0).node
     env.reset()
-    b = agent.insert_new_node(np.array([0.9, 0.5]), came_from=a)   # behind the wall
-    c = agent.insert_new_node(np.array([0.8, 0.6]), came_from=a)   # along it
+    b = agent.insert_new_node(np.array([0.9, 0.5]), came_from=a).node   # behind the wall
+    c = agent.insert_new_node(np.array([0.8, 0.6]), came_from=a).node   # along it
     agent.replan()
     tr = env.execute(prior.controller, g.positions[b])
     assert np.linalg.norm(tr.state - g.positions[a]) <= prior.controller.delta  # stopped dead
     here = agent.incorporate(a, Action(g.positions[b].copy(), node=b), tr)
-    assert here == a and len(agent.blocked_from) == 1
-    np.testing.assert_allclose(agent.blocked_dir[0], [1.0, 0.0])
+    assert here == a and len(agent.cones.blocked_from) == 1
+    np.testing.assert_allclose(agent.cones.blocked_dir[0], [1.0, 0.0])
     # a neighbour of a (within dead_end_radius) gets an untried edge into the wall, one
     # along it; pruning drops the first only
-    n = agent.insert_new_node(np.array([0.8, 0.52]), came_from=a)
-    into = agent.insert_new_node(np.array([0.95, 0.53]), came_from=n)
+    n = agent.insert_new_node(np.array([0.8, 0.52]), came_from=a).node
+    into = agent.insert_new_node(np.array([0.95, 0.53]), came_from=n).node
     assert g.edge_id(n, into) is not None and g.edge_id(n, c) is not None
-    agent.prune_blocked(n)
+    agent.cones.prune(n)
     assert g.edge_id(n, into) is None and g.edge_id(n, c) is not None
     agent.replan()
     check_planners(agent)
@@ -275,22 +276,22 @@ def test_shortcut_points_run_from_the_node_to_the_chord():
 def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, episodes=10)
     g = agent.graph
-    path = agent.best_path()
+    path = agent.planners.best_path()
     assert len(path) >= 2 and path[0] == 0 and g.in_goal[path[-1]]
     edges = [g.edge_id(int(u), int(v)) for u, v in zip(path[:-1], path[1:], strict=True)]
     assert all(e is not None and g.visited[e] for e in edges)
     ret = sum(g.reward[e] for e in edges)
     goals = np.flatnonzero(g.in_goal)
-    assert ret == pytest.approx(agent.path_value(goals).max(), rel=1e-12)
-    assert np.array_equal(agent.best_path(), path)  # cached, and the same
+    assert ret == pytest.approx(agent.planners.path_value(goals).max(), rel=1e-12)
+    assert np.array_equal(agent.planners.best_path(), path)  # cached, and the same
 
 
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2", episodes=10)
-    path, pos = agent.best_path(), agent.graph.positions
+    path, pos = agent.planners.best_path(), agent.graph.positions
     found = 0
     for i, x in enumerate(path[:-2]):
-        pts = agent._shortcut_candidates(int(x))
+        pts = agent.shortcuts.candidates(int(x))
         assert len(pts) <= 2
         a, m, b = pos[path[i]], pos[path[i + 1]], pos[path[i + 2]]
         # on the segment from p_{i+1} to its foot on the chord p_i -> p_{i+2}
@@ -302,7 +303,7 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
     assert found  # a path after 10 episodes is not straight everywhere
     check_planners(agent)
     off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
-    assert len(agent._shortcut_candidates(int(off_path[0]))) == 0
+    assert len(agent.shortcuts.candidates(int(off_path[0]))) == 0
 
 
 def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):

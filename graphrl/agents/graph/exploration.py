@@ -1,12 +1,20 @@
-"""Exploration scores by local Gaussian-process regression, and the exploration queue Q."""
+"""§4.2 exploration_score: σ(x̃) = c(x^S, x̃) + V̂(x̃) and var_σ(x̃) by local GP regression.
+
+The GP's prior mean is the optimistic value V̂ of the prior; its training points are the
+nearest nodes with their task values V (§4.4). Its variance measures the sampling density
+around x̃, which line 8 of Algorithm 1 compares with θexp_min.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-NODE, EDGE = 0, 1
+from graphrl.agents.common.state_graph import StateGraph
+from graphrl.tasks.base import Prior
 
 
 @dataclass(frozen=True)
@@ -40,98 +48,76 @@ def local_gp(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
     return GPPrediction(mean=mean, var=np.maximum(var, 0.0))
 
 
-def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
-                    fraction: np.ndarray) -> np.ndarray:
-    """Points from m towards its projection on the segment a-b, `fraction` (k,) of the way.
+class VarianceRule(Protocol):
+    """An addition that lowers var_σ where the GP over nodes cannot see what is known."""
 
-    a, m, b are consecutive waypoints (d,); fraction 1 is on the chord that skips m.
-    """
-    ab = b - a
-    denom = float(ab @ ab)
-    s = 0.0 if denom == 0.0 else float(np.clip((m - a) @ ab / denom, 0.0, 1.0))
-    foot = a + s * ab
-    return m + fraction[:, None] * (foot - m)
+    def __call__(self, points: np.ndarray, in_goal: np.ndarray,
+                 var: np.ndarray) -> np.ndarray: ...
 
 
-class ExplorationQueue:
-    """Q: exploration nodes and exploration edges, ranked by their score σ.
+@dataclass(frozen=True)
+class Score:
+    """exploration_score of a batch of candidates."""
 
-    Stored as flat arrays rather than a heap: the agent needs σ_max, the set of items within
-    θσ of it, and the items near a point, each a vectorised scan over a few thousand entries.
-    An item's `exit_value` is the reward of its virtual terminal edge from `parent`.
-    """
+    sigma: np.ndarray       # σ(x̃) = c(x^S, parent) + exit_value
+    var: np.ndarray         # var_σ(x̃)
+    exit_value: np.ndarray  # r̂(parent, x̃) + V̂(x̃): the reward of the virtual exit edge
 
-    def __init__(self, dim: int, capacity: int = 4096) -> None:
-        self.dim = dim
-        self.n = 0
-        self.kind = np.zeros(capacity, dtype=np.int8)
-        self.parent = np.zeros(capacity, dtype=np.int64)
-        self.edge = np.full(capacity, -1, dtype=np.int64)
-        self.pos = np.zeros((capacity, dim))
-        self.sigma = np.zeros(capacity)
-        self.exit_value = np.zeros(capacity)
-        self.active = np.zeros(capacity, dtype=bool)
-        self.by_parent: dict[int, list[int]] = {}
+    @classmethod
+    def empty(cls) -> Score:
+        return cls(np.zeros(0), np.zeros(0), np.zeros(0))
 
-    def _grow(self, extra: int) -> None:
-        need = self.n + extra
-        if need <= len(self.kind):
-            return
-        size = max(need, 2 * len(self.kind))
-        for name in ("kind", "parent", "edge", "sigma", "exit_value", "active"):
-            old = getattr(self, name)
-            new = np.zeros(size, dtype=old.dtype) if name != "edge" else np.full(size, -1)
-            new[: self.n] = old[: self.n]
-            setattr(self, name, new)
-        pos = np.zeros((size, self.dim))
-        pos[: self.n] = self.pos[: self.n]
-        self.pos = pos
 
-    def push(self, kind: int, parent: int, pos: np.ndarray, sigma: np.ndarray,
-             exit_value: np.ndarray, edge: np.ndarray | None = None) -> np.ndarray:
-        m = len(sigma)
-        self._grow(m)
-        ids = np.arange(self.n, self.n + m)
-        self.kind[ids] = kind
-        self.parent[ids] = parent
-        self.pos[ids] = pos
-        self.sigma[ids] = sigma
-        self.exit_value[ids] = exit_value
-        self.edge[ids] = -1 if edge is None else edge
-        self.active[ids] = True
-        self.by_parent.setdefault(parent, []).extend(ids.tolist())
-        self.n += m
-        return ids
+class ExplorationScorer:
+    """σ and var_σ of candidates from the local GP over the nodes' task values V."""
 
-    def deactivate(self, ids: np.ndarray) -> set[int]:
-        """Drop items from Q; returns the parents whose exits change."""
-        ids = np.asarray(ids, dtype=np.int64)
-        ids = ids[self.active[ids]]
-        self.active[ids] = False
-        return set(self.parent[ids].tolist())
+    def __init__(self, prior: Prior, graph: StateGraph, beta: float, gp_neighbours: int,
+                 gp_noise: float, value: Callable[[np.ndarray], np.ndarray],
+                 path_value: Callable[[np.ndarray], np.ndarray],
+                 variance_rules: tuple[VarianceRule, ...] = ()) -> None:
+        self.prior, self.graph = prior, graph
+        self.controller = prior.controller
+        self.beta, self.gp_neighbours, self.gp_noise = beta, gp_neighbours, gp_noise
+        self.value, self.path_value = value, path_value  # V(·) and c(x^S, ·)
+        self.variance_rules = variance_rules             # additions, applied in order
+        self._node_v_hat = np.zeros(0)  # V̂ at each node, computed once (see add_node)
 
-    def active_ids(self) -> np.ndarray:
-        return np.flatnonzero(self.active[: self.n])
+    def add_node(self, x: np.ndarray) -> None:
+        # V̂ at the nodes, once: the GP needs it at every training point of every query
+        self._node_v_hat = np.append(self._node_v_hat, self.prior.optimistic_value(x[None]))
 
-    def sigma_max(self) -> float:
-        ids = self.active_ids()
-        return float(self.sigma[ids].max()) if len(ids) else -np.inf
+    def gp_predict(self, points: np.ndarray) -> GPPrediction:
+        """V̂ posterior from the task values V of the nearest nodes (local GP)."""
+        g = self.graph
+        _, idx = g.k_nearest(points, self.gp_neighbours)
+        train_x = g.positions[idx]
+        prior_train = self._node_v_hat[idx]
+        train_y = self.value(idx)
+        # nodes that cannot reach any terminal carry no information beyond the prior
+        train_y = np.where(np.isfinite(train_y), train_y, prior_train)
+        return local_gp(points, train_x, train_y, self.prior.optimistic_value(points),
+                        prior_train, self.beta, self.gp_noise)
 
-    def node_items_near(self, x: np.ndarray, radius: float) -> np.ndarray:
-        ids = self.active_ids()
-        ids = ids[self.kind[ids] == NODE]
-        d2 = np.sum((self.pos[ids] - x) ** 2, axis=1)
-        return ids[d2 <= radius * radius]
+    def exploration_score(self, candidates: np.ndarray, parent: int) -> Score:
+        """Line 7: σ(x̃) and var_σ(x̃) of candidates created at node `parent`."""
+        return self.score(candidates, np.full(len(candidates), parent))
 
-    def best_exit(self, parent: int, mask: np.ndarray | None = None) -> tuple[float | None, int]:
-        """Best exit value among the parent's active items (optionally within `mask`)."""
-        items = np.asarray(self.by_parent.get(parent, ()), dtype=np.int64)
-        if len(items):
-            items = items[self.active[items]]
-            self.by_parent[parent] = items.tolist()  # prune consumed items as we go
-            if mask is not None:
-                items = items[mask[items]]
-        if not len(items):
-            return None, -1
-        best = items[np.argmax(self.exit_value[items])]
-        return float(self.exit_value[best]), int(best)
+    def score(self, candidates: np.ndarray, parents: np.ndarray) -> Score:
+        """exploration_score of candidates, each with its own parent node."""
+        if not len(candidates):
+            return Score.empty()
+        pred = self.gp_predict(candidates)
+        # with an unknown goal only visited states may be tested for membership
+        in_goal = (self.prior.in_goal(candidates) if self.prior.goal_known
+                   else np.zeros(len(candidates), dtype=bool))
+        # V̂ is an upper bound; the GP may only refine it downwards (its weights can
+        # extrapolate above it), and the value-to-go inside the goal is exactly 0
+        v_hat = np.where(in_goal, 0.0,
+                         np.minimum(pred.mean, self.prior.optimistic_value(candidates)))
+        var = pred.var
+        for rule in self.variance_rules:
+            var = rule(candidates, in_goal, var)
+        r_hat = -self.controller.planned_duration(self.graph.positions[parents], candidates)
+        exit_value = r_hat + v_hat
+        sigma = self.path_value(parents) + exit_value
+        return Score(sigma=sigma, var=var, exit_value=exit_value)

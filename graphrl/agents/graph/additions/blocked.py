@@ -1,0 +1,116 @@
+"""Additions for moves the controller could not make at all (blocked at once, e.g. an arm
+pressed against an obstacle): an attempt is knowledge, so the exploration looks elsewhere.
+
+* BlockedCones (§4.1, §4.3): from nodes near where a move stopped dead, every move into a
+  cone around the blocked direction is dropped: candidates, items of Q and untried edges.
+  An obstacle that stops a move dead stops every move into it from nearby states, and the
+  blocked directions there form (locally) a half-space around the one observed.
+* DeadEndVariance (§4.2): the targets of such moves count as known states, so var_σ of
+  candidates there is low (not novel).
+
+Both learn from one event, `blocked(origin, target)`, which the agent reports after a
+transition that left it within δ of where it started.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.exploration import local_gp
+from graphrl.agents.graph.planners import GraphPlanners
+from graphrl.agents.graph.queue import NODE, ExplorationQueue
+
+# below this length a step has no direction (guards the division that normalises it)
+MIN_STEP_LENGTH = 1e-12
+
+
+class BlockedCones:
+    def __init__(self, graph: StateGraph, queue: ExplorationQueue, planners: GraphPlanners,
+                 radius: float, angle_deg: float) -> None:
+        self.graph, self.queue, self.planners = graph, queue, planners
+        self.radius, self.angle_deg = radius, angle_deg
+        dim = graph.dim
+        self.blocked_from = np.zeros((0, dim))  # where a move was blocked at once
+        self.blocked_dir = np.zeros((0, dim))   # ... and its unit direction
+        self._tree: cKDTree | None = None
+        self.recorded = 0  # blocked moves seen
+        self.pruned = 0    # Q items and untried edges dropped
+
+    def blocked(self, origin: np.ndarray, target: np.ndarray) -> None:
+        step = target - origin
+        self.blocked_from = np.vstack([self.blocked_from, origin[None]])
+        self.blocked_dir = np.vstack(
+            [self.blocked_dir, (step / max(float(np.linalg.norm(step)), MIN_STEP_LENGTH))[None]])
+        self.recorded += 1
+
+    def in_cone(self, origin: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Whether moving from `origin` to each target repeats a move seen blocked at once."""
+        blocked = np.zeros(len(targets), dtype=bool)
+        if not len(self.blocked_from) or not len(targets):
+            return blocked
+        if self._tree is None or self._tree.n != len(self.blocked_from):
+            self._tree = cKDTree(self.blocked_from)
+        near = self._tree.query_ball_point(origin, self.radius)
+        if not near:
+            return blocked
+        step = targets - origin
+        length = np.linalg.norm(step, axis=1, keepdims=True)
+        cos = (step / np.maximum(length, MIN_STEP_LENGTH)) @ self.blocked_dir[near].T
+        return np.max(cos, axis=1) > np.cos(np.radians(self.angle_deg))
+
+    def prune(self, x: int) -> None:
+        """Drop the untried moves from x into a direction seen blocked at once nearby:
+        exploration targets leave Q, optimistic edges leave the graph (as if tried)."""
+        if not len(self.blocked_from):
+            return
+        g, q = self.graph, self.queue
+        here = g.positions[x]
+        items = [i for i in q.by_parent.get(x, ()) if q.active[i]]
+        if items:
+            ids = np.array(items)
+            pos = np.where((q.kind[ids] == NODE)[:, None], q.pos[ids],
+                           g.positions[np.asarray(g.dst)[np.maximum(q.edge[ids], 0)]])
+            dead = ids[self.in_cone(here, pos)]
+            if len(dead):
+                q.deactivate(dead)
+                self.pruned += len(dead)
+        untried = [j for j, e in g.succ[x].items() if not g.visited[e]]
+        if untried:
+            for j in np.array(untried)[self.in_cone(here, g.positions[untried])]:
+                g.remove_edge(x, int(j))
+                self.planners.edge_changed(x, int(j), False)
+                self.pruned += 1
+
+
+class DeadEndVariance:
+    """var_σ given the nearest dead ends (targets of moves blocked at once)."""
+
+    def __init__(self, dim: int, beta: float, gp_neighbours: int, gp_noise: float) -> None:
+        self.beta, self.gp_neighbours, self.gp_noise = beta, gp_neighbours, gp_noise
+        self.dead_ends = np.zeros((0, dim))
+        self._tree: cKDTree | None = None
+        self.lowered = 0  # batches whose variance this rule bounded
+
+    def blocked(self, origin: np.ndarray, target: np.ndarray) -> None:
+        del origin  # only the target is a dead end
+        self.dead_ends = np.vstack([self.dead_ends, target[None]])
+
+    def __call__(self, points: np.ndarray, in_goal: np.ndarray,
+                 var: np.ndarray) -> np.ndarray:
+        if not len(self.dead_ends):
+            return var
+        self.lowered += 1
+        return np.minimum(var, self.variance(points))
+
+    def variance(self, points: np.ndarray) -> np.ndarray:
+        """GP variance at each point given the nearest dead ends (a variance-only local GP)."""
+        if self._tree is None or self._tree.n != len(self.dead_ends):
+            self._tree = cKDTree(self.dead_ends)
+        k = min(self.gp_neighbours, len(self.dead_ends))
+        _, idx = self._tree.query(points, k=k)
+        train = self.dead_ends[np.asarray(idx).reshape(len(points), k)]
+        zeros = np.zeros(train.shape[:2])
+        return local_gp(points, train, zeros, np.zeros(len(points)), zeros, self.beta,
+                        self.gp_noise).var

@@ -1,0 +1,34 @@
+"""Addition to §4.1: goal bias (as in RRT).
+
+Once the known goal region is within one longest step, the nearest goal state is proposed
+besides the random candidates, so a small goal is not missed by chance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from graphrl.tasks.base import Prior
+
+# On the goal's doorstep (its nearest state within δ of x, so the target would be x itself)
+# the proposal is pushed this many δ deep into the region.
+GOAL_DOORSTEP_MARGIN = 2.0
+
+
+class GoalBias:
+    def __init__(self, prior: Prior) -> None:
+        assert prior.goal_known, "goal bias needs a known goal region"
+        self.prior = prior
+        self.proposed = 0  # candidates proposed so far
+
+    def candidates(self, here: np.ndarray, t_max: float) -> np.ndarray | None:
+        """The goal state to propose from `here` (1, d), or None when the goal is out of reach."""
+        prior, delta = self.prior, self.prior.controller.delta
+        reach = t_max * prior.v_max
+        if float(prior.goal.distance(here)) > reach:
+            return None
+        near = prior.goal.nearest_point(here)
+        if float(prior.distance(near, here)) <= delta:
+            near = prior.goal.nearest_point(here, margin=GOAL_DOORSTEP_MARGIN * delta)
+        self.proposed += 1
+        return near[None]

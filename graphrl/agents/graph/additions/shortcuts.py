@@ -1,0 +1,66 @@
+"""Addition to §4.1: path shortcut candidates.
+
+Random steps from the best path's nodes refine the path only by chance, and late in
+training they are short. From p_i = x, the straight chord to p_{i+2} (or to the nearest
+goal state once p_{i+1} is a goal node) is the shortcut a smoother path would take. Points
+a random fraction of the way from p_{i+1} towards that chord are scored by σ like any
+candidate, so the agent visits them only when they promise a better return; where the
+chord cuts into an obstacle, the shorter fractions still approach its edge.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.planners import GraphPlanners
+from graphrl.tasks.base import Prior
+
+
+def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
+                    fraction: np.ndarray) -> np.ndarray:
+    """Points from m towards its projection on the segment a-b, `fraction` (k,) of the way.
+
+    a, m, b are consecutive waypoints (d,); fraction 1 is on the chord that skips m.
+    """
+    ab = b - a
+    denom = float(ab @ ab)
+    s = 0.0 if denom == 0.0 else float(np.clip((m - a) @ ab / denom, 0.0, 1.0))
+    foot = a + s * ab
+    return m + fraction[:, None] * (foot - m)
+
+
+class ShortcutCandidates:
+    def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
+                 planners: GraphPlanners, n: int) -> None:
+        self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
+        self.n = n          # candidates per visit of a best-path node
+        self.proposed = 0   # candidates proposed so far
+
+    def candidates(self, x: int) -> np.ndarray:
+        """Candidates between x's successor on the best path and the chord that skips it.
+
+        A shortcut lies next to the node it would replace, so its variance is low by
+        construction: the caller exempts these from the var_σ test of line 8.
+        """
+        none = np.zeros((0, self.prior.dim))
+        path = self.planners.best_path()
+        where = np.flatnonzero(path[:-1] == x)
+        if not len(where):
+            return none
+        i = int(where[0])
+        pos = self.graph.positions
+        a, m = pos[path[i]], pos[path[i + 1]]
+        if i + 2 < len(path):
+            b = pos[path[i + 2]]
+        elif self.prior.goal_known:
+            b = self.prior.goal.nearest_point(a)
+        else:
+            return none
+        pts = shortcut_points(a, m, b, self.rng.uniform(size=self.n))
+        delta = self.prior.controller.delta
+        # within δ of a or of m a point is a state the path already has
+        pts = pts[self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
+                  & (self.prior.distance(pts, m) > delta)]
+        self.proposed += len(pts)
+        return pts

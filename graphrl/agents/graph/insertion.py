@@ -1,0 +1,129 @@
+"""§4.6 insert_new_node, update_edge, and exploration edges.
+
+A node x' visited for the first time joins the graph with optimistic edges to and from its
+neighbours (reward: minus the controller's planned duration), and invalidates exploration
+nodes nearby whose var_σ falls below θexp_min. A new edge that would raise c(x^S, ·) at
+its end goes on Q as an exploration edge with σ(e) = c(x^S, x') + r̂(e) + V(x'').
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.exploration import ExplorationScorer
+from graphrl.agents.graph.planners import GraphPlanners
+from graphrl.agents.graph.queue import ExplorationQueue
+from graphrl.tasks.base import Prior
+
+# Exploration nodes farther than this many kernel bandwidths β from x' keep their var_σ:
+# the kernel of the one new training point is exp(-9/2) ≈ 0.011 there, too small to push
+# a variance across θexp_min, so they are not re-scored.
+INVALIDATION_RADIUS = 3.0
+
+
+class InsertedNode(NamedTuple):
+    node: int         # id of x'
+    edges: list[int]  # the optimistic edges created to and from it (candidate exploration edges)
+
+
+class GraphInsertion:
+    """Grows the graph: nodes, edges and the exploration edges they create."""
+
+    def __init__(self, prior: Prior, graph: StateGraph, planners: GraphPlanners,
+                 queue: ExplorationQueue, scorer: ExplorationScorer, neighbour_radius: float,
+                 beta: float, goal_ends_exploration: bool = True) -> None:
+        self.prior, self.graph, self.planners = prior, graph, planners
+        self.queue, self.scorer = queue, scorer
+        self.controller = prior.controller
+        self.neighbour_radius, self.beta = neighbour_radius, beta
+        self.goal_ends_exploration = goal_ends_exploration
+
+    def add_node(self, x: np.ndarray) -> int:
+        i = self.graph.add_node(x, bool(self.prior.in_goal(x)))
+        self.scorer.add_node(x)
+        self.planners.add_node(i)
+        return i
+
+    def insert_new_node(self, x_new: np.ndarray, came_from: int,
+                        theta_exp_min: float) -> InsertedNode:
+        """Line 21: add x' with optimistic edges to and from every node within the radius.
+
+        The node it was reached from is always a neighbour, however far: a controller that
+        drove x -> x' can be asked to drive back, and without that edge a node reached by a
+        long step would have no way out in the graph.
+        """
+        g = self.graph
+        i = self.add_node(x_new)
+        edges: list[int] = []
+        near = set(g.within(x_new, self.neighbour_radius)) | {came_from}
+        for j in sorted(near):
+            if j == i:
+                continue
+            r_hat = -float(self.controller.planned_duration(g.positions[i], g.positions[j]))
+            for a, b in ((i, j), (j, i)):
+                edges.append(g.add_edge(a, b, r_hat, visited=False))
+                self.planners.edge_changed(a, b, visited=False)
+        self._invalidate_exploration_nodes(x_new, theta_exp_min)
+        return InsertedNode(i, edges)
+
+    def _invalidate_exploration_nodes(self, x_new: np.ndarray, theta_exp_min: float) -> None:
+        """Drop exploration nodes whose GP variance has now fallen below θexp_min."""
+        q = self.queue
+        near = q.node_items_near(x_new, INVALIDATION_RADIUS * self.beta)
+        if not len(near):
+            return
+        var = self.scorer.gp_predict(q.pos[near]).var
+        q.deactivate(near[var <= theta_exp_min])
+
+    def update_edge(self, x: int, y: int, reward: float) -> None:
+        """Lines 22/25: the observed reward replaces the optimistic one (a running mean)."""
+        g = self.graph
+        e = g.edge_id(x, y)
+        if e is None:
+            e = g.add_edge(x, y, reward, visited=True)
+        else:
+            g.observe_edge(e, reward)
+        self.planners.edge_changed(x, y, visited=True)
+
+    def delete_edge(self, x: int, y: int) -> None:
+        """Line 17: the controller cannot complete x -> y."""
+        visited = self.graph.visited[self.graph.edge_id(x, y)]
+        self.graph.remove_edge(x, y)
+        self.planners.edge_changed(x, y, visited)
+
+    def insert_exploration_edges(self, edges: list[int]) -> None:
+        """New edges that would shorten the visited path to their end node go on Q.
+
+        Reads c(x^S, ·) and V, so C and V must be re-planned after the insertion first.
+        """
+        g = self.graph
+        c = -self.planners.C.costs()
+        v = -self.planners.V.costs()
+        for e in edges:
+            if not g.alive[e] or g.visited[e]:
+                continue
+            a, b = g.src[e], g.dst[e]
+            if self.goal_ends_exploration and g.in_goal[a]:
+                continue  # addition: an episode ends at a goal node, an edge out is never taken
+            if np.isfinite(c[a]) and c[a] + g.reward[e] > c[b] and np.isfinite(v[b]):
+                exit_value = g.reward[e] + v[b]
+                self.queue.insert_exploration_edge(e, a, g.positions[b], c[a] + exit_value,
+                                                   exit_value)
+
+    def stale_exploration_edges(self, items: np.ndarray) -> np.ndarray:
+        """Exploration edges already traversed, deleted, or no longer a shortcut."""
+        g, q = self.graph, self.queue
+        path_value = self.planners.path_value
+        stale = []
+        for i in items:
+            e = int(q.edge[i])
+            if not g.alive[e] or g.visited[e]:
+                stale.append(i)
+                continue
+            a, b = g.src[e], g.dst[e]
+            if path_value(a) + g.reward[e] <= path_value(b):
+                stale.append(i)
+        return np.asarray(stale, dtype=np.int64)

@@ -1,0 +1,154 @@
+"""§4.4 replan: the value functions V, V^exp and the path return c(x^S, ·) on the graph.
+
+* V: the task policy's cost-to-go over every edge (optimistic ones included), with every
+  item of Q as a terminal (exit reward = its exit value) and the goal nodes as terminals.
+* V^exp: the same edges, with *only* the θσ targets of Q as terminals (§4.3), so the
+  exploration policy keeps refining around the best known route.
+* C: c(x^S, ·), the return from the start over *visited* edges only (the graph read
+  backwards); §4.2 uses it for σ, as optimistic edges would make every σ look alike.
+
+All three are incremental (`PrioritizedSweeping`): the agent reports every edge change
+through `edge_changed` and every exit change through `set_exits`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.planning import PrioritizedSweeping
+from graphrl.agents.graph.queue import NODE, ExplorationQueue
+
+
+class GraphPlanners:
+    """V, V^exp and C over one StateGraph, and the replan sequence of line 12."""
+
+    def __init__(self, graph: StateGraph, goal_ends_exploration: bool = True) -> None:
+        self.graph = graph
+        self.V = PrioritizedSweeping(self._succ_all, self._pred_all)
+        if goal_ends_exploration:
+            # addition: an episode ends at a goal node, so V^exp has no edge out of one
+            self.V_exp = PrioritizedSweeping(self._succ_exp, self._pred_exp)
+        else:
+            self.V_exp = PrioritizedSweeping(self._succ_all, self._pred_all)
+        self.C = PrioritizedSweeping(self._pred_visited, self._succ_visited)
+        self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
+
+    # graph views handed to the planners ------------------------------------------------
+    def _succ_all(self, u: int):
+        return self.graph.succ_cost[u].items()
+
+    def _pred_all(self, v: int):
+        return self.graph.pred_cost[v].items()
+
+    def _succ_exp(self, u: int):
+        return () if self.graph.in_goal[u] else self.graph.succ_cost[u].items()
+
+    def _pred_exp(self, v: int):
+        g = self.graph
+        if not g.n_goal_pred[v]:
+            return g.pred_cost[v].items()
+        return ((u, c) for u, c in g.pred_cost[v].items() if not g.in_goal[u])
+
+    def _pred_visited(self, v: int):
+        g = self.graph
+        return ((u, -g.reward[e]) for u, e in g.pred[v].items() if g.visited[e])
+
+    def _succ_visited(self, u: int):
+        g = self.graph
+        return ((v, -g.reward[e]) for v, e in g.succ[u].items() if g.visited[e])
+
+    # changes ---------------------------------------------------------------------------
+    def add_node(self, node: int) -> None:
+        for planner in (self.V, self.V_exp, self.C):
+            planner.add_node()
+        if self.graph.in_goal[node]:
+            self.V.set_exit(node, 0.0)
+
+    def edge_changed(self, u: int, v: int, visited: bool) -> None:
+        self.V.edge_changed(u, v)
+        self.V_exp.edge_changed(u, v)
+        if visited:
+            self.C.edge_changed(v, u)
+
+    def set_exits(self, queue: ExplorationQueue) -> None:
+        """Re-set the exits of V and V^exp at the nodes whose items in Q changed."""
+        is_node = queue.kind == NODE
+        for p in queue.take_changed():
+            goal = 0.0 if self.graph.in_goal[p] else None
+            best_node = queue.best_exit(p, is_node)
+            best_exp = queue.best_exit(p, queue.in_targets)
+            self.V.set_exit(p, goal if goal is not None else _cost(best_node))
+            # §4.4: V^exp has *only* the targets within θσ of σ_max as terminals
+            self.V_exp.set_exit(p, _cost(best_exp))
+
+    # values (rewards, not costs) --------------------------------------------------------
+    def value(self, nodes) -> np.ndarray:
+        """V(x), the task policy's value."""
+        return -self.V.costs()[nodes]
+
+    def value_exp(self) -> np.ndarray:
+        """V^exp at every node."""
+        return -self.V_exp.costs()
+
+    def path_value(self, nodes) -> np.ndarray:
+        """c(x^S, x): return of the best path from the start over visited edges."""
+        return -self.C.costs()[nodes]
+
+    # line 12 ----------------------------------------------------------------------------
+    def replan(self, queue: ExplorationQueue, theta_sigma: float,
+               stale_edges: Callable[[np.ndarray], np.ndarray],
+               rescore: Callable[[], None] | None = None) -> None:
+        """[V, V^exp, Q] = replan(G): C, then Q's targets and exits, then V and V^exp.
+
+        C goes first because σ of every item in Q reads c(x^S, ·). The θσ targets depend
+        only on C, the graph and Q, not on V, so one selection serves both planners.
+        """
+        self.C.replan()
+        if rescore is not None:
+            rescore()  # addition (rescore_targets): the targets re-scored with today's V
+        queue.select_targets(self.path_value(slice(None)), theta_sigma, stale_edges)
+        self.set_exits(queue)
+        self.V.replan()
+        self.V_exp.replan()
+
+    def replan_values(self) -> None:
+        """C and V only: what the exploration-edge test of §4.6 reads after insert_new_node."""
+        self.C.replan()
+        self.V.replan()
+
+    # the task policy's path --------------------------------------------------------------
+    def best_path(self) -> np.ndarray:
+        """Nodes of the best known start-to-goal path over visited edges (the task policy's).
+
+        Read backwards from the goal node with the best c(x^S, ·); cached while the path
+        costs along it are unchanged, which is all a backtrack depends on.
+        """
+        g = self.graph
+        c = self.C.costs()
+        goals = np.flatnonzero(g.in_goal)
+        goals = goals[np.isfinite(c[goals])]
+        if not len(goals):
+            return np.zeros(0, dtype=np.int64)
+        end = int(goals[np.argmin(c[goals])])
+        path, cost = self._path_cache
+        if len(path) and path[-1] == end and np.array_equal(c[path], cost):
+            return path
+        nodes = [end]
+        while nodes[-1] != 0 and len(nodes) <= g.n_nodes:
+            v = nodes[-1]
+            # the predecessor a shortest path came through: ties go to the smaller id
+            best = min(self._pred_visited(v), key=lambda uc: (c[uc[0]] + uc[1], uc[0]),
+                       default=None)
+            if best is None:
+                break
+            nodes.append(best[0])
+        path = np.asarray(nodes[::-1], dtype=np.int64)
+        self._path_cache = (path, c[path].copy())
+        return path
+
+
+def _cost(exit_value: float | None) -> float | None:
+    return None if exit_value is None else -exit_value

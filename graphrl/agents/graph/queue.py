@@ -1,0 +1,161 @@
+"""§4.3 insert_exploration_node: the exploration queue Q and its θσ targets.
+
+Q holds exploration nodes (candidates x̃ that passed the var_σ test, §4.2) and exploration
+edges (optimistic edges that would shorten a visited path, §4.6), ranked by their score σ.
+The items within θσ of σ_max are the *targets*: the terminals of V^exp (§4.4).
+
+Every change to Q that can move a planner exit goes through this class, which records the
+parents it touches in `changed` (see `take_changed`): the exits of V and V^exp at a node are
+the best exit values of that node's items, so they must be re-set exactly at those parents.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+NODE, EDGE = 0, 1  # item kinds: exploration node x̃ / exploration edge e
+
+INITIAL_CAPACITY = 4096  # items; the arrays double when full
+
+
+class ExplorationQueue:
+    """Q: exploration nodes and exploration edges, ranked by their score σ.
+
+    Stored as flat arrays rather than a heap: the agent needs σ_max, the set of items within
+    θσ of it, and the items near a point, each a vectorised scan over a few thousand entries.
+    An item's `exit_value` is the reward of its virtual terminal edge from `parent`.
+    """
+
+    def __init__(self, dim: int, capacity: int = INITIAL_CAPACITY) -> None:
+        self.dim = dim
+        self.n = 0
+        self.kind = np.zeros(capacity, dtype=np.int8)
+        self.parent = np.zeros(capacity, dtype=np.int64)
+        self.edge = np.full(capacity, -1, dtype=np.int64)
+        self.pos = np.zeros((capacity, dim))
+        self.sigma = np.zeros(capacity)
+        self.exit_value = np.zeros(capacity)
+        self.active = np.zeros(capacity, dtype=bool)
+        # items within θσ of σ_max as of the last `select_targets` (the terminals of V^exp)
+        self.in_targets = np.zeros(capacity, dtype=bool)
+        self.by_parent: dict[int, list[int]] = {}
+        # nodes whose exits (best exit value among their items) may have changed since the
+        # planners last read them: the one place this state lives, drained by take_changed
+        self.changed: set[int] = set()
+
+    def _grow(self, extra: int) -> None:
+        need = self.n + extra
+        if need <= len(self.kind):
+            return
+        size = max(need, 2 * len(self.kind))
+        for name in ("kind", "parent", "edge", "sigma", "exit_value", "active", "in_targets"):
+            old = getattr(self, name)
+            new = np.zeros(size, dtype=old.dtype) if name != "edge" else np.full(size, -1)
+            new[: self.n] = old[: self.n]
+            setattr(self, name, new)
+        pos = np.zeros((size, self.dim))
+        pos[: self.n] = self.pos[: self.n]
+        self.pos = pos
+
+    def _push(self, kind: int, parent: int, pos: np.ndarray, sigma: np.ndarray,
+              exit_value: np.ndarray, edge: np.ndarray | None = None) -> np.ndarray:
+        m = len(sigma)
+        if not m:
+            return np.zeros(0, dtype=np.int64)
+        self._grow(m)
+        ids = np.arange(self.n, self.n + m)
+        self.kind[ids] = kind
+        self.parent[ids] = parent
+        self.pos[ids] = pos
+        self.sigma[ids] = sigma
+        self.exit_value[ids] = exit_value
+        self.edge[ids] = -1 if edge is None else edge
+        self.active[ids] = True
+        self.by_parent.setdefault(parent, []).extend(ids.tolist())
+        self.n += m
+        self.changed.add(parent)
+        return ids
+
+    def insert_exploration_node(self, parent: int, candidates: np.ndarray, sigma: np.ndarray,
+                                exit_value: np.ndarray) -> np.ndarray:
+        """Line 9: put the candidates x̃ (created at `parent`) on Q with their scores σ."""
+        return self._push(NODE, parent, candidates, sigma, exit_value)
+
+    def insert_exploration_edge(self, edge: int, parent: int, end: np.ndarray, sigma: float,
+                                exit_value: float) -> np.ndarray:
+        """§4.6: put the untried edge `edge` (parent -> end) on Q as an exploration edge."""
+        return self._push(EDGE, parent, end[None], np.array([sigma]), np.array([exit_value]),
+                          edge=np.array([edge]))
+
+    def deactivate(self, ids: np.ndarray) -> None:
+        """Drop items from Q (consumed, invalidated or pruned); their parents' exits change."""
+        ids = np.asarray(ids, dtype=np.int64)
+        ids = ids[self.active[ids]]
+        self.active[ids] = False
+        self.changed |= set(self.parent[ids].tolist())
+
+    def set_exit_values(self, ids: np.ndarray, exit_value: np.ndarray) -> None:
+        """Replace the exit values of items (a re-score); parents of changed ones are marked."""
+        moved = exit_value != self.exit_value[ids]
+        self.exit_value[ids] = exit_value
+        self.changed |= set(self.parent[ids[moved]].tolist())
+
+    def take_changed(self) -> list[int]:
+        """The parents whose exits must be re-set, in increasing order; forgets them.
+
+        The order matters: the planners' heaps break ties by insertion order.
+        """
+        parents = sorted(self.changed)
+        self.changed = set()
+        return parents
+
+    def active_ids(self) -> np.ndarray:
+        return np.flatnonzero(self.active[: self.n])
+
+    def select_targets(self, path_value: np.ndarray, theta_sigma: float,
+                       stale_edges: Callable[[np.ndarray], np.ndarray]) -> None:
+        """The targets: active items with σ >= σ_max - θσ.
+
+        σ = c(x^S, parent) + exit reward: the path part follows the visited graph as it
+        improves; the exit reward (V̂ or V at insertion) stays as it was scored. An
+        exploration edge among the targets that `stale_edges` rejects leaves Q, which can
+        lower σ_max, so the selection repeats until no target is stale.
+        """
+        n = self.n
+        while True:
+            ids = self.active_ids()
+            if not len(ids):
+                targets = np.zeros(n, dtype=bool)
+                break
+            self.sigma[ids] = path_value[self.parent[ids]] + self.exit_value[ids]
+            sigma_max = self.sigma[ids].max()
+            targets = np.zeros(n, dtype=bool)
+            targets[ids[self.sigma[ids] >= sigma_max - theta_sigma]] = True
+            stale = stale_edges(np.flatnonzero(targets & (self.kind[:n] == EDGE)))
+            if not len(stale):
+                break
+            self.deactivate(stale)
+        flipped = np.flatnonzero(targets != self.in_targets[:n])
+        self.changed |= set(self.parent[flipped].tolist())
+        self.in_targets[:n] = targets
+
+    def node_items_near(self, x: np.ndarray, radius: float) -> np.ndarray:
+        ids = self.active_ids()
+        ids = ids[self.kind[ids] == NODE]
+        d2 = np.sum((self.pos[ids] - x) ** 2, axis=1)
+        return ids[d2 <= radius * radius]
+
+    def best_exit(self, parent: int, mask: np.ndarray | None = None) -> float | None:
+        """Best exit value among the parent's active items (optionally within `mask`)."""
+        items = np.asarray(self.by_parent.get(parent, ()), dtype=np.int64)
+        if len(items):
+            items = items[self.active[items]]
+            self.by_parent[parent] = items.tolist()  # prune consumed items as we go
+            if mask is not None:
+                items = items[mask[items]]
+        if not len(items):
+            return None
+        best = items[np.argmax(self.exit_value[items])]
+        return float(self.exit_value[best])
