@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import dataclasses
 import gc
 import types
 from dataclasses import dataclass
@@ -15,7 +16,13 @@ from scipy.sparse.csgraph import dijkstra
 from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent
-from graphrl.agents.graph.additions.shortcuts import shortcut_points
+from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
+from graphrl.agents.graph.additions.goal_bias import GoalBias
+from graphrl.agents.graph.additions.goal_nodes import GoalVariance
+from graphrl.agents.graph.additions.rescore import TargetRescoring
+from graphrl.agents.graph.additions.shortcuts import ShortcutCandidates, shortcut_points
+from graphrl.agents.graph.agent import GraphAgent
+from graphrl.agents.graph.config import graph_params
 from graphrl.agents.graph.queue import EDGE
 from graphrl.agents.graph.selection import Action
 from graphrl.app.main import plain
@@ -81,8 +88,11 @@ def reference_costs(agent, planner, visited_only, forward, from_goal=True):
 
 
 def check_planners(agent):
+    # V^exp leaves goal nodes only when `goal_ends_exploration` is off
+    exp_from_goal = not agent.p.goal_ends_exploration
     for planner, visited_only, forward, from_goal in (
-            (agent.planners.V, False, False, True), (agent.planners.V_exp, False, False, False),
+            (agent.planners.V, False, False, True),
+            (agent.planners.V_exp, False, False, exp_from_goal),
             (agent.planners.C, True, True, True)):
         ref = reference_costs(agent, planner, visited_only, forward, from_goal)
         got = planner.costs()
@@ -323,3 +333,68 @@ def test_shortcut_config_errors_name_the_key(compose_cfg, override, needle):
     from graphrl.tasks.base import ConfigError
     with pytest.raises(ConfigError, match=needle):
         check_config(compose_cfg(override))
+
+
+# every switch that adds something to Algorithm 1, in the position that turns it off
+ADDITIONS_OFF = dict(goal_bias=False, shortcut_candidates=0, blocked_cones=False,
+                     blocked_variance=False, goal_variance=False, rescore_targets=False,
+                     goal_ends_exploration=False)
+# the components behind those switches, and the methods through which each one acts
+ADDITION_METHODS = [(GoalBias, "candidates"), (ShortcutCandidates, "candidates"),
+                    (BlockedCones, "blocked"), (BlockedCones, "in_cone"),
+                    (BlockedCones, "prune"), (DeadEndVariance, "blocked"),
+                    (DeadEndVariance, "__call__"), (GoalVariance, "__call__"),
+                    (TargetRescoring, "rescore")]
+
+
+def switched_agent(compose_cfg, task, seed=0, **switches):
+    cfg = compose_cfg()
+    params = dataclasses.replace(graph_params(plain(cfg.agent), plain(cfg.schedule)),
+                                 **switches)
+    return GraphAgent(task.prior, params, np.random.default_rng(seed))
+
+
+def wall_task(puddle_task):
+    """Puddle prior, hidden wall at x = 0.8: the agent keeps pressing against it."""
+    return Task(name="wall", prior=puddle_task.prior, max_episode_time=10.0,
+                make_world=lambda rng: HiddenWallWorld(start=puddle_task.prior.start, rng=rng),
+                cost_rate=puddle_task.cost_rate)
+
+
+def train(agent, task, episodes=4, seed=0):
+    env = task.environment(np.random.default_rng(seed))
+    for _ in range(episodes):
+        agent.train_episode(env, task.max_episode_time, 1e9)
+    agent.replan()
+    return agent
+
+
+@pytest.mark.parametrize("world", ["puddle", "wall"])
+def test_with_every_addition_off_only_algorithm_1_runs(compose_cfg, puddle_task, world,
+                                                       monkeypatch):
+    def forbidden(*args, **kwargs):
+        raise AssertionError("an addition ran with its switch off")
+
+    for cls, method in ADDITION_METHODS:
+        monkeypatch.setattr(cls, method, forbidden)
+    task = puddle_task if world == "puddle" else wall_task(puddle_task)
+    agent = switched_agent(compose_cfg, task, **ADDITIONS_OFF)
+    assert (agent.goal_bias, agent.shortcuts, agent.cones, agent.dead_ends,
+            agent.goal_variance, agent.rescoring) == (None,) * 6
+    assert agent.scorer.variance_rules == ()
+    train(agent, task)
+    assert agent.graph.n_nodes > 20
+    check_planners(agent)  # V^exp now runs through goal nodes like V
+
+
+def test_additions_run_when_switched_on(compose_cfg, puddle_task):
+    agent = train(switched_agent(compose_cfg, puddle_task, rescore_targets=True), puddle_task)
+    assert agent.goal_bias.proposed and agent.shortcuts.proposed
+    assert agent.goal_variance.applied and agent.rescoring.rescored
+    check_planners(agent)
+    # moves blocked at once need an obstacle that stops the controller dead
+    wall = wall_task(puddle_task)
+    agent = train(switched_agent(compose_cfg, wall), wall)
+    assert agent.cones.recorded and agent.cones.pruned and agent.dead_ends.lowered
+    assert len(agent.dead_ends.dead_ends) == agent.cones.recorded
+    check_planners(agent)
