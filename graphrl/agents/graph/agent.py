@@ -124,13 +124,14 @@ class GraphAgent:
                 candidates = np.vstack([candidates, self.shortcuts.candidates(x)])
             score = self.scorer.exploration_score(candidates, x)        # line 7
             keep = score.var > self._sched(self.p.theta_exp_min)        # line 8
-            # a shortcut lies next to the node it would replace, so its variance is low by
-            # construction: the density test would reject nearly every one
-            keep[n_random:] = True
+            if self.shortcuts is not None:
+                # a shortcut lies next to the node it would replace, so its variance is
+                # low by construction: the density test would reject nearly every one
+                keep[n_random:] = True
             self.queue.insert_exploration_node(x, candidates[keep], score.sigma[keep],
                                                score.exit_value[keep])  # line 9
             if self.cones is not None:
-                self.cones.prune(x)
+                self.cones.prune(x)  # untried moves from x into a blocked cone leave Q and G
             self.replan()                                     # line 12
             action = self.select_action(x, state)             # line 13
             tr = env.execute(self.controller, action.target)  # lines 14-15
