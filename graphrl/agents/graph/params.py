@@ -22,6 +22,10 @@ class GraphAgentParams:
     dead_end_radius: float    # addition: a move blocked at once also blocks it from nodes this near
     dead_end_angle: float     # ... and every direction within this angle (degrees)
     shortcut_candidates: int  # addition: extra candidates per best-path node, on its chord
+    blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
+    blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
+    goal_variance: bool       # addition: var_σ of a candidate in the goal from goal nodes only
+    goal_ends_exploration: bool  # addition: no V^exp edge, no exploration edge out of goal nodes
     schedule: ExplorationSchedules
     kind: str = "graph"
 

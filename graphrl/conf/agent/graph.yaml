@@ -23,6 +23,14 @@ goal_bias: true       # propose the nearest goal state once the goal is within o
 # dead; the values are the arm's (agent/graph_arm.yaml says why), 0.05 is 5 δ.
 dead_end_radius: 0.05
 dead_end_angle: 45.0
+blocked_cones: true       # the cone rule above (off: Algorithm 1's blocked moves teach nothing)
+blocked_variance: true    # ... and the blocked move's target lowers var_σ around it
+# A candidate inside the goal has a known value (0), so var_σ measures its density among
+# goal nodes only: non-goal nodes nearby say nothing about reaching the goal there.
+goal_variance: true
+# An episode ends at a goal node, so V^exp has no edge out of one and no exploration edge
+# starts at one (without this a seed stalled exploring through the goal; README).
+goal_ends_exploration: true
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false
