@@ -25,11 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyarrow as pa
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from graphrl.agents.baselines.ps_model import GOAL_CELL, GridModel
 from graphrl.agents.common.grid import UniformGrid
+from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.tasks.base import EnvironmentInterface, Prior
 
@@ -208,20 +207,20 @@ class PSGreedyPolicy:
         self.tracker = CellTracker(grid, prior.controller.delta)
 
     @staticmethod
-    def _known_values(cell, nxt, reward, n) -> np.ndarray:
+    def _known_values(cell: np.ndarray, nxt: np.ndarray, reward: np.ndarray,
+                      n: int) -> np.ndarray:
+        """Best known return to the goal from each cell; index n is the goal state."""
         keep = nxt != cell  # a step that stayed in its cell never helps
         src, dst = cell[keep], nxt[keep]
-        cost = np.maximum(-reward[keep], 1e-12)  # csgraph drops zero entries
+        cost = edge_cost(reward[keep])
         # csr_matrix sums duplicate (src, dst) pairs: keep the cheapest action per pair
         order = np.lexsort((cost, dst, src))
         src, dst, cost = src[order], dst[order], cost[order]
         first = np.ones(len(src), dtype=bool)
         first[1:] = (src[1:] != src[:-1]) | (dst[1:] != dst[:-1])
-        values = np.full(n + 1, -np.inf)
-        values[n] = 0.0
-        if first.any():
-            reverse = csr_matrix((cost[first], (dst[first], src[first])), shape=(n + 1, n + 1))
-            values = -dijkstra(reverse, indices=n)
+        reverse = reverse_csr(src[first], dst[first], cost[first], n + 1)
+        values = -cost_to_terminal(reverse, n)
+        values[n] = 0.0  # +0, not the -0 of -dist
         return values
 
     def reset(self) -> None:

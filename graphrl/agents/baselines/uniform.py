@@ -23,11 +23,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyarrow as pa
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
+from graphrl.agents.common.shortest_paths import (
+    ZERO_COST,
+    cost_to_terminal,
+    edge_cost,
+    reverse_csr,
+)
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
@@ -56,19 +60,19 @@ class _ShortestPaths:
 
     def reward_changed(self, e: int) -> None:
         if not self.dirty:
-            self.matrix.data[self.slot[e]] = max(-self.g.reward[e], 1e-12)
+            self.matrix.data[self.slot[e]] = max(-self.g.reward[e], ZERO_COST)
 
     def _rebuild(self) -> None:
         g = self.g
         live = g.live_edges()
         src = np.asarray(g.src, dtype=np.int64)[live]
         dst = np.asarray(g.dst, dtype=np.int64)[live]
-        n = g.n_nodes
         # build with the edge ids as data to learn where each edge lands in CSR order
-        tagged = csr_matrix((live + 1.0, (dst, src)), shape=(n, n))
+        # (one live edge per (src, dst) pair, so no entries are summed)
+        tagged = reverse_csr(src, dst, live + 1.0, g.n_nodes)
         self.slot = np.full(len(g.src), -1, dtype=np.int64)
         self.slot[tagged.data.astype(np.int64) - 1] = np.arange(len(tagged.data))
-        cost = np.maximum(-np.asarray(g.reward, dtype=float), 1e-12)  # csgraph drops zeros
+        cost = edge_cost(np.asarray(g.reward, dtype=float))
         tagged.data = cost[tagged.data.astype(np.int64) - 1]
         self.matrix = tagged
         self.dirty = False
@@ -77,13 +81,8 @@ class _ShortestPaths:
         """(cost-to-goal, next node on the best path; -1 at goals and unreachable nodes)."""
         if self.dirty:
             self._rebuild()
-        n = self.g.n_nodes
         goals = np.flatnonzero(np.asarray(self.g.in_goal, dtype=bool))
-        if not len(goals):
-            return np.full(n, np.inf), np.full(n, -1, dtype=np.int64)
-        dist, pred, _ = dijkstra(self.matrix, indices=goals, min_only=True,
-                                 return_predecessors=True)
-        return dist, np.where(pred >= 0, pred, -1).astype(np.int64)
+        return cost_to_terminal(self.matrix, goals, with_next=True)
 
 
 class UniformGraphAgent:

@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 import pyarrow as pa
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
+from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
 from graphrl.tasks.base import Prior
 
 NODE_COORD = "x{}"
@@ -47,18 +46,11 @@ class GreedyGraphPolicy:
                  dst: np.ndarray, reward: np.ndarray, prior: Prior) -> None:
         self.positions = positions
         self.prior = prior
-        n = len(positions)
-        cost = np.maximum(-reward, 1e-12)  # csgraph drops zero entries
         goals = np.flatnonzero(in_goal)
-        self.next_node = np.full(n, -1, dtype=np.int64)
-        self.values = np.full(n, -np.inf)
-        if len(goals) and len(src):
-            reverse = csr_matrix((cost, (dst, src)), shape=(n, n))
-            dist, pred, _ = dijkstra(reverse, indices=goals, min_only=True,
-                                     return_predecessors=True)
-            self.next_node = np.where(pred >= 0, pred, -1)
-            self.values = -dist
-        self.values[goals] = 0.0
+        reverse = reverse_csr(src, dst, edge_cost(reward), len(positions))
+        dist, self.next_node = cost_to_terminal(reverse, goals, with_next=True)
+        self.values = -dist
+        self.values[goals] = 0.0  # +0, not the -0 of -dist
         self._tree = cKDTree(positions)
 
     @classmethod
