@@ -27,6 +27,7 @@ import numpy as np
 import pyarrow as pa
 
 from graphrl.agents.baselines.ps_model import GOAL_CELL, GridModel
+from graphrl.agents.common.arrival import ArrivalTracker
 from graphrl.agents.common.grid import UniformGrid
 from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
@@ -128,17 +129,17 @@ class PrioritizedSweepingAgent:
     def train_episode(self, env: EnvironmentInterface, max_episode_time: float,
                       time_left: float) -> EpisodeStats:
         state = env.reset()
-        tracker = CellTracker(self.grid, self.prior.controller.delta)
+        tracker = cell_tracker(self.grid, self.prior.controller.delta)
         tally = EpisodeTally()
         while (not bool(self.prior.in_goal(state)) and tally.duration < max_episode_time
                and tally.duration < time_left):
-            c = tracker.cell(state)
+            c = tracker.where(state)
             a = self.choose(c)
             target_cell = int(self.grid.neighbour[c, a])
             tracker.aim(target_cell)
             tr = env.execute(self.prior.controller, self.grid.centres[target_cell])
             state = tr.state
-            nxt = self.model.terminal if bool(self.prior.in_goal(state)) else tracker.cell(state)
+            nxt = self.model.terminal if bool(self.prior.in_goal(state)) else tracker.where(state)
             self.model.observe(c, a, nxt, tr.reward, tr.duration)
             self.sweep(c)
             tally.add(tr)
@@ -165,26 +166,6 @@ class PrioritizedSweepingAgent:
         return {"ps_model": model, "ps_values": pa.table(values)}
 
 
-class CellTracker:
-    """Which cell the agent is in: arriving within δ of the centre it steered to counts
-    as being in that cell (as the graph agent treats nodes), otherwise the containing cell.
-    Why: with δ above half a cell width a state δ short of a centre can lie in the cell
-    before it, and re-steering to a centre already within δ would take no time at all."""
-
-    def __init__(self, grid: UniformGrid, delta: float) -> None:
-        self.grid, self.delta = grid, delta
-        self.expected: int | None = None
-
-    def aim(self, cell: int | None) -> None:
-        self.expected = cell
-
-    def cell(self, state: np.ndarray) -> int:
-        e = self.expected
-        if e is not None and np.linalg.norm(state - self.grid.centres[e]) <= self.delta:
-            return e
-        return self.grid.cell_of(state)
-
-
 class PSGreedyPolicy:
     """Greedy on the learned model over TRIED actions only: the best known return to the
     goal region (Dijkstra over observed transitions, the goal state as the only terminal),
@@ -204,7 +185,7 @@ class PSGreedyPolicy:
         self.next[cell, act] = nxt
         self.reward[cell, act] = reward
         self.values = self._known_values(cell, nxt, reward, n)
-        self.tracker = CellTracker(grid, prior.controller.delta)
+        self.tracker = cell_tracker(grid, prior.controller.delta)
 
     @staticmethod
     def _known_values(cell: np.ndarray, nxt: np.ndarray, reward: np.ndarray,
@@ -227,7 +208,7 @@ class PSGreedyPolicy:
         self.tracker.aim(None)
 
     def act(self, state: np.ndarray) -> np.ndarray | None:
-        c = self.tracker.cell(state)
+        c = self.tracker.where(state)
         nxt = self.next[c]
         ok = (nxt >= 0) & (nxt != c)
         q = np.where(ok, self.reward[c] + self.values[np.where(ok, nxt, 0)], -np.inf)
@@ -239,8 +220,12 @@ class PSGreedyPolicy:
         self.tracker.aim(target)
         return self.grid.centres[target]
 
-    def start_value(self) -> float:
-        return float(self.values[self.grid.cell_of(self.prior.start)])
+
+def cell_tracker(grid: UniformGrid, delta: float) -> ArrivalTracker:
+    """The agent's cell: the centre it steered to when it arrived within δ of it (with δ
+    above half a cell width that state can lie in the cell before), else the containing
+    cell."""
+    return ArrivalTracker(grid.centres, delta, grid.cell_of)
 
 
 def policy_from_tables(tables: dict[str, pa.Table], prior: Prior,

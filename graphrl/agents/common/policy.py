@@ -10,10 +10,16 @@ import numpy as np
 import pyarrow as pa
 from scipy.spatial import cKDTree
 
+from graphrl.agents.common.arrival import ArrivalTracker
 from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
 from graphrl.tasks.base import Prior
 
 NODE_COORD = "x{}"
+# how many nearest nodes `_nearest_with_path` tries when noise left the policy at a node
+# with no traversed way on: noise moves the state only a little off the policy's own path,
+# so one of its nodes is among the nearest few; the bound keeps the kd-tree query cheap,
+# and past it the policy waits (no target) instead of searching the whole graph
+NEAREST_WITH_PATH = 32
 
 
 def graph_tables(graph, value: np.ndarray, value_exp: np.ndarray, path_value: np.ndarray,
@@ -52,12 +58,14 @@ class GreedyGraphPolicy:
         self.values = -dist
         self.values[goals] = 0.0  # +0, not the -0 of -dist
         self._tree = cKDTree(positions)
+        # arriving within δ of the node it steered to counts as being at that node, as it
+        # does for the learning agent; otherwise the nearest node is where the policy is
+        self._at = ArrivalTracker(positions, prior.controller.delta, self.node_of,
+                                  distance=prior.distance)
 
     @classmethod
     def from_tables(cls, tables: dict[str, pa.Table], prior: Prior) -> GreedyGraphPolicy:
-        # "nodes"/"edges": the keys graph_tables used before they became file stems
-        nodes = tables["graph_nodes"] if "graph_nodes" in tables else tables["nodes"]
-        edges = tables["graph_edges"] if "graph_edges" in tables else tables["edges"]
+        nodes, edges = tables["graph_nodes"], tables["graph_edges"]
         pos = np.column_stack([nodes[NODE_COORD.format(k)].to_numpy() for k in range(prior.dim)])
         visited = edges["visited"].to_numpy()
         return cls(pos, nodes["in_goal"].to_numpy(), edges["src"].to_numpy()[visited],
@@ -67,26 +75,18 @@ class GreedyGraphPolicy:
         return int(self._tree.query(state)[1])
 
     def reset(self) -> None:
-        self._expected: int | None = None
+        self._at.aim(None)
 
     def act(self, state: np.ndarray) -> np.ndarray | None:
-        """Next target state, or None when no traversed path leads to the goal.
-
-        Arriving within δ of the node it steered to counts as being at that node, as it
-        does for the learning agent; otherwise the nearest node is where the policy is.
-        """
-        expected = getattr(self, "_expected", None)
+        """Next target state, or None when no traversed path leads to the goal."""
         delta = self.prior.controller.delta
-        if expected is not None and self.prior.distance(state, self.positions[expected]) <= delta:
-            node = expected
-        else:
-            node = self.node_of(state)
+        node = self._at.where(state)
         nxt = int(self.next_node[node])
         if nxt < 0 and self.values[node] == 0.0 and not bool(self.prior.in_goal(state)):
             # at a goal node but short of the goal region (noise stopped the controller
             # within δ of it, outside): the node itself counts as reached for the
             # controller, so step 2δ from here through it, into the region
-            self._expected = None
+            self._at.aim(None)
             away = self.positions[node] - state
             return state + away / max(float(np.linalg.norm(away)), 1e-12) * 2 * delta
         if nxt < 0:
@@ -94,17 +94,16 @@ class GreedyGraphPolicy:
             # nearest node that has one (never happens on a deterministic task, where the
             # policy only visits nodes of its own path)
             nxt = self._nearest_with_path(state)
-        self._expected = None if nxt < 0 else nxt
+        self._at.aim(None if nxt < 0 else nxt)
         return None if nxt < 0 else self.positions[nxt]
 
     def _nearest_with_path(self, state: np.ndarray) -> int:
-        k = min(32, len(self.positions))
+        """The nearest node with a path on that is farther than δ (so steering there
+        moves), among the `NEAREST_WITH_PATH` nearest; -1 when none of them qualifies."""
+        k = min(NEAREST_WITH_PATH, len(self.positions))
         _, idx = self._tree.query(state, k=k)
         for i in np.atleast_1d(idx):
             if np.isfinite(self.values[i]) and self.prior.distance(
                     state, self.positions[i]) > self.prior.controller.delta:
                 return int(i)
         return -1
-
-    def start_value(self) -> float:
-        return float(self.values[self.node_of(self.prior.start)])
