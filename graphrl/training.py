@@ -10,8 +10,13 @@ from typing import Any, Protocol
 import numpy as np
 import pyarrow as pa
 
+from graphrl.agents.common.idle import MAX_IDLE_STEPS, count_idle
 from graphrl.tasks.base import EnvironmentInterface, Prior
 from graphrl.tasks.registry import Task
+
+# episode time left below which a rollout stops: the durations summed so far carry
+# rounding error, and a remainder this small would only buy a zero-length step
+TIME_EPS = 1e-12
 
 
 class Policy(Protocol):
@@ -66,13 +71,13 @@ def rollout(policy: Policy, env: EnvironmentInterface, prior: Prior,
     policy.reset()
     out = Rollout(0.0, False, 0.0, states=[state])
     idle = 0  # consecutive steps that did not move (already within δ of the target)
-    while not bool(prior.in_goal(state)) and out.duration < max_episode_time - 1e-12:
+    while not bool(prior.in_goal(state)) and out.duration < max_episode_time - TIME_EPS:
         remaining = max_episode_time - out.duration
         target = policy.act(state)
         tr = env.wait(remaining) if target is None else env.execute(
             prior.controller, target, time_limit=remaining)
-        idle = idle + 1 if tr.duration <= 0.0 else 0
-        if idle > 100:  # the policy keeps choosing where it already is: it is stuck
+        idle = count_idle(idle, tr.duration)
+        if idle > MAX_IDLE_STEPS:  # the policy keeps choosing where it already is: stuck
             tr = env.wait(remaining)
         out.ret += tr.reward
         out.duration += tr.duration
@@ -100,8 +105,8 @@ def train(task: Task, agent: Agent, budget: Budget, seed: int, rng: np.random.Ge
     """Train until the budget is spent, evaluating the greedy policy every few episodes.
 
     `on_snapshot(label, best_path)` is called once training time passes each of
-    `snapshot_times` ("t<seconds>"), at the first evaluation that reaches the goal
-    ("first_goal") and at the end ("final").
+    `snapshot_times` ("t<seconds>") and at the first evaluation that reaches the goal
+    ("first_goal").
     """
     env_rng, eval_rng = rng.spawn(2)
     env = task.environment(env_rng)
@@ -154,5 +159,4 @@ def train(task: Task, agent: Agent, budget: Budget, seed: int, rng: np.random.Ge
                 or agent.training_time >= budget.max_training_time)
         if agent.episode % budget.eval_every == 0 or done:
             final = evaluate()
-    snapshot("final", final)
     return RunResult(rows, final, agent)

@@ -25,6 +25,7 @@ import numpy as np
 import pyarrow as pa
 from scipy.spatial import cKDTree
 
+from graphrl.agents.common.idle import MAX_IDLE_STEPS, count_idle
 from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
 from graphrl.agents.common.shortest_paths import (
     ZERO_COST,
@@ -165,12 +166,12 @@ class UniformGraphAgent:
         tally = EpisodeTally()
         idle = 0
         while (not bool(self.prior.in_goal(state)) and tally.duration < max_episode_time
-               and tally.duration < time_left and idle <= 100):
+               and tally.duration < time_left and idle <= MAX_IDLE_STEPS):
             target, node = self.next_target(x, state)
             tr = env.execute(self.controller, target)
             x = self.incorporate(x, node, target, tr)
             state = tr.state
-            idle = idle + 1 if tr.duration <= 0.0 else 0  # guard against a zero-time loop
+            idle = count_idle(idle, tr.duration)
             tally.add(tr)
         self.episode += 1
         self.training_time += tally.duration
