@@ -22,6 +22,19 @@ from graphrl.tasks.registry import Task
 DEFAULT_RESOLUTIONS = (501, 1001, 2001)
 TOLERANCE = 0.002  # the refinement check: the two finest grids agree to 0.2 %
 
+# Path refinement (tasks with obstacles only): the descended grid path is resampled and
+# refined once per waypoint spacing, coarse to fine: few waypoints first (each move shifts
+# a long stretch of the path), then twice as many, which can follow the optimum more
+# closely. Each round's first move size is half its spacing, less than the distance
+# between neighbouring waypoints.
+REFINE_SPACINGS = (0.05, 0.025)
+# collision checks along segments at the hidden world's own sub-step (the arm checks every
+# 0.001 rad), so a path the refinement accepts is one the world lets through
+COLLISION_RESOLUTION = 0.001
+# a replayed segment that ends farther than this from its end waypoint was stopped by a
+# contact (the world halts at the last collision-free state); below it is rounding
+REPLAY_ATOL = 1e-9
+
 
 def task_key(spec: Mapping[str, Any], resolutions: Sequence[int]) -> str:
     blob = json.dumps({"task": spec, "resolutions": list(resolutions)}, sort_keys=True)
@@ -38,11 +51,11 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
     prior = task.prior
     w = np.vstack([prior.start, descend(T, axes, prior.start)])
     rng = np.random.default_rng(0)  # the oracle is a fixed function of the task
-    for spacing in (0.05, 0.025):
+    for spacing in REFINE_SPACINGS:
         try:
             w, _ = refine(resample(w, spacing), task.cost_rate, task.blocked, prior.in_goal,
-                          prior.lo, prior.hi, prior.v_max, rng, resolution=0.001,
-                          step=spacing / 2)
+                          prior.lo, prior.hi, prior.v_max, rng,
+                          resolution=COLLISION_RESOLUTION, step=spacing / 2)
         except ValueError:  # a resampled segment grazes an obstacle: keep the last path
             continue
     world = task.make_world(rng)
@@ -51,7 +64,7 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
         length = float(np.linalg.norm(b - a))
         # the oracle may drive the hidden world directly: full speed along the segment
         reward += world.hold((b - a) * (prior.v_max / length), length / prior.v_max)
-        if not np.allclose(world.state, b, atol=1e-9):
+        if not np.allclose(world.state, b, atol=REPLAY_ATOL):
             return float("-inf"), len(w)
     return (reward if bool(prior.in_goal(world.state)) else float("-inf")), len(w)
 
@@ -74,11 +87,11 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
         "returns": list(sol.returns),
         "grid_shapes": [list(s) for s in sol.grid_shapes],
         "resolutions": list(resolutions),
-        "fmm_return": sol.optimal_return,
     }
     if task.blocked is not None and finest:
         path_return, n_waypoints = refined_return(task, finest["T"], finest["axes"])
-        # an executed path's return is achievable, so the better of the two is the reference
+        # an executed path's return is achievable, so the better of the two is the reference;
+        # the fast-marching value stays in `returns` (its last entry: the finest grid)
         result |= {"refined_return": path_return, "refined_waypoints": n_waypoints,
                    "optimal_return": max(sol.optimal_return, path_return)}
     return result

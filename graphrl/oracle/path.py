@@ -18,6 +18,18 @@ import numpy as np
 
 from graphrl.oracle.fmm import PointFn
 
+# `refine`'s move sizes: every `ADAPT_EVERY` sweeps, the step shrinks by `SHRINK` when
+# fewer than `MIN_ACCEPT_RATE` of the proposals were accepted (moves that large mostly
+# overshoot; the step then stops at `min_step`)
+ADAPT_EVERY = 100
+MIN_ACCEPT_RATE = 0.05
+SHRINK = 0.7
+# a string-pull move is mostly the pull towards the neighbours' midpoint; the Gaussian
+# move is scaled down to this fraction of the step, as a little jitter on top
+PULL_JITTER = 0.1
+# a move must lower the cost by more than this: a change of rounding size is no gain
+MIN_GAIN = 1e-12
+
 
 def descend(T: np.ndarray, axes: Sequence[np.ndarray], start: np.ndarray) -> np.ndarray:
     """Grid path of steepest descent of T from the node nearest `start` to T = 0."""
@@ -95,16 +107,17 @@ def refine(path: np.ndarray, cost_rate: PointFn, blocked: PointFn | None,
         idx = np.arange(1 + sweep % 2, n, 2)
         inner = idx < n - 1
         move = rng.normal(0.0, step, (len(idx), w.shape[1]))
-        if sweep % 4 >= 2:
+        if sweep % 4 >= 2:  # two Gaussian sweeps (odd, even waypoints), then two pulls
             nxt = w[np.minimum(idx + 1, n - 1)]
-            move = 0.1 * move + rng.uniform(0, 1, (len(idx), 1)) * ((w[idx - 1] + nxt) / 2 - w[idx])
+            move = (PULL_JITTER * move
+                    + rng.uniform(0, 1, (len(idx), 1)) * ((w[idx - 1] + nxt) / 2 - w[idx]))
         prop = np.clip(w[idx] + move, lo, hi)
         left = segment_costs(w[idx - 1], prop, cost_rate, blocked, v_max, resolution)
         right = np.zeros(len(idx))
         right[inner] = segment_costs(prop[inner], w[idx[inner] + 1], cost_rate, blocked, v_max,
                                      resolution)
         before = cost[idx - 1] + np.where(inner, cost[np.minimum(idx, n - 2)], 0.0)
-        better = left + right < before - 1e-12
+        better = left + right < before - MIN_GAIN
         if not inner[-1] and better[-1]:
             better[-1] = bool(in_goal(prop[-1:])[0])
         take = idx[better]
@@ -112,9 +125,9 @@ def refine(path: np.ndarray, cost_rate: PointFn, blocked: PointFn | None,
         cost[take - 1] = left[better]
         cost[idx[better & inner]] = right[better & inner]
         accepted += int(np.sum(better))
-        if sweep % 100 == 99:
-            if accepted < 0.05 * 100 * len(idx):
-                step = max(step * 0.7, min_step)
+        if sweep % ADAPT_EVERY == ADAPT_EVERY - 1:
+            if accepted < MIN_ACCEPT_RATE * ADAPT_EVERY * len(idx):
+                step = max(step * SHRINK, min_step)
             accepted = 0
     return w, float(np.sum(cost))
 
