@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -380,3 +381,15 @@ def test_cli_train_and_evaluate_reproduce(tmp_path, preset, table):
     ev = _cli("evaluate", str(run_dir), cwd=tmp_path)
     assert ev.returncode == 0, ev.stderr
     assert f"return {last.eval_return:.6f}" in ev.stdout
+
+
+def test_baselines_and_common_import_nothing_of_the_graph_agent():
+    """The baselines share only graphrl.agents.common with the graph agent."""
+    root = Path(__file__).resolve().parents[1] / "graphrl" / "agents"
+    for path in [*(root / "baselines").rglob("*.py"), *(root / "common").rglob("*.py")]:
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            bad = [n for n in names if n == "graphrl.agents.graph"
+                   or n.startswith("graphrl.agents.graph.")]
+            assert not bad, f"{path} imports {bad}"

@@ -31,9 +31,8 @@ from graphrl.agents.common.arrival import ArrivalTracker
 from graphrl.agents.common.grid import UniformGrid
 from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
+from graphrl.agents.common.ties import greedy_random_tie
 from graphrl.tasks.base import EnvironmentInterface, Prior
-
-_TIE = 1e-12  # relative tolerance under which two action values count as tied
 
 
 @dataclass(frozen=True)
@@ -121,9 +120,7 @@ class PrioritizedSweepingAgent:
         valid = np.flatnonzero(np.isfinite(q))
         if self.p.epsilon > 0 and self.rng.random() < self.p.epsilon:
             return int(valid[self.rng.integers(len(valid))])
-        best = q[valid].max()
-        ties = valid[q[valid] >= best - _TIE * (1.0 + abs(best))]
-        return int(ties[0] if len(ties) == 1 else ties[self.rng.integers(len(ties))])
+        return int(valid[greedy_random_tie(q[valid], self.rng)])
 
     # the episode -------------------------------------------------------------------------
     def train_episode(self, env: EnvironmentInterface, max_episode_time: float,

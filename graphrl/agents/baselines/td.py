@@ -22,9 +22,8 @@ import pyarrow as pa
 from graphrl.agents.baselines.tiles import TileCoder
 from graphrl.agents.common.grid import headings
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
+from graphrl.agents.common.ties import greedy_random_tie
 from graphrl.tasks.base import EnvironmentInterface, Prior
-
-_TIE = 1e-12  # relative tolerance under which two action values count as tied
 
 
 @dataclass(frozen=True)
@@ -57,9 +56,7 @@ class SarsaLambdaAgent:
         """ε-greedy, random among exact ties (with w = 0 everything ties at first)."""
         if self.p.epsilon > 0 and self.rng.random() < self.p.epsilon:
             return int(self.rng.integers(self.n_actions))
-        best = q.max()
-        ties = np.flatnonzero(q >= best - _TIE * (1.0 + abs(best)))
-        return int(ties[0] if len(ties) == 1 else ties[self.rng.integers(len(ties))])
+        return greedy_random_tie(q, self.rng)
 
     def train_episode(self, env: EnvironmentInterface, max_episode_time: float,
                       time_left: float) -> EpisodeStats:
