@@ -142,8 +142,8 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
         snaps = config.snapshot_config(cfg)
 
         def save_snapshot(name: str, path: Rollout) -> None:
-            if name == "final" or (name == "first_goal" and not snaps.first_goal):
-                return  # the final graph is the run's own tables
+            if name == "first_goal" and not snaps.first_goal:
+                return  # only when asked for
             for key, table in agent.tables().items():
                 write_table(table, out / "snapshots" / name / f"{key}.parquet")
             write_table(path.table(), out / "snapshots" / name / "best_path.parquet")
