@@ -65,13 +65,14 @@ def build(compose_cfg, *overrides: str, seed: int = 0):
 @pytest.mark.parametrize("preset, budget, bound", [
     ("ps_coarse", 30.0, 1.25), ("uniform_500", 30.0, 1.25), ("td", 100.0, 2.0)])
 def test_baseline_reaches_goal_on_easy_task(compose_cfg, preset, budget, bound):
-    _, task, agent = build(compose_cfg, f"agent={preset}", *EASY)
-    result = train(task, agent, Budget(budget, 100000, 5, 1), 0, np.random.default_rng(1),
-                   EASY_OPTIMUM, preset)
-    last = result.rows[-1]
-    assert last["eval_reached_goal"], result.rows[-3:]
-    assert last["eval_return"] >= bound * EASY_OPTIMUM
-    assert agent.training_time >= budget and agent.episode == last["episode"]
+    for seed in range(3):  # the bound holds on every seed, not on one lucky one
+        _, task, agent = build(compose_cfg, f"agent={preset}", *EASY, seed=seed)
+        result = train(task, agent, Budget(budget, 100000, 5, 1), seed,
+                       np.random.default_rng(seed + 1), EASY_OPTIMUM, preset)
+        last = result.rows[-1]
+        assert last["eval_reached_goal"], (seed, result.rows[-3:])
+        assert last["eval_return"] >= bound * EASY_OPTIMUM, seed
+        assert agent.training_time >= budget and agent.episode == last["episode"]
 
 
 # --- prioritized sweeping ------------------------------------------------------------------
@@ -293,8 +294,8 @@ CUBE_PLANE_GOAL = HalfPlane(a=np.array([1.0, 0.0, 0.0]), b=0.5)
 @pytest.mark.parametrize("spec, goal, budget", [
     (ps_params(cells_per_axis=6), CUBE_BOX_GOAL, 40.0),
     (uniform_params(n_nodes=300, radius=0.3), CUBE_BOX_GOAL, 40.0),
-    # TD explores 26 headings without a model: it needs far more experience (measured:
-    # still lost after 40 s, there by ~300 s), so it gets the nearer goal and more time
+    # TD explores 26 headings without a model: it needs far more experience (40 s leaves
+    # it lost), so it gets the nearer goal and 300 s
     (td_params(tiles_per_axis=4, dt=0.1), CUBE_PLANE_GOAL, 300.0)])
 def test_baselines_work_in_3d(spec, goal, budget):
     prior = Prior(lo=np.zeros(3), hi=np.ones(3), start=np.array([0.2, 0.2, 0.2]), goal=goal,
@@ -304,12 +305,13 @@ def test_baselines_work_in_3d(spec, goal, budget):
     task = Task(name="cube", prior=prior, max_episode_time=10.0,
                 make_world=lambda rng: FreeCube(start=start, rng=rng),
                 cost_rate=lambda pts: np.ones(len(pts)))
-    agent = make_agent(spec, prior, np.random.default_rng(0))
     optimum = -float(goal.distance(start))
-    result = train(task, agent, Budget(budget, 100000, 5, 1), 0, np.random.default_rng(1),
-                   optimum, spec.kind)
-    assert result.final.reached_goal
-    assert result.final.ret >= 2.0 * optimum
+    for seed in range(3):  # on every seed, not on one lucky one
+        agent = make_agent(spec, prior, np.random.default_rng(seed))
+        result = train(task, agent, Budget(budget, 100000, 5, 1), seed,
+                       np.random.default_rng(seed + 1), optimum, spec.kind)
+        assert result.final.reached_goal, seed
+        assert result.final.ret >= 2.0 * optimum, seed
 
 
 # --- wiring ---------------------------------------------------------------------------------

@@ -59,9 +59,11 @@ def test_metrics_schema(compose_cfg, tmp_path):
 
 
 @pytest.mark.slow
-def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path):
+@pytest.mark.parametrize("seed", [0, 1, 2])  # the bound holds on every seed
+def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path, seed):
     run_dir = tmp_path / "run"
-    proc = graphrl("train", "train.max_training_time=120", f"hydra.run.dir={run_dir}",
+    proc = graphrl("train", "train.max_training_time=120", f"seed={seed}",
+                   f"hydra.run.dir={run_dir}",
                    *fast(tmp_path), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     metrics = pd.read_parquet(run_dir / "metrics.parquet")
