@@ -26,9 +26,11 @@ test-fast: install
 lint: install
 	$(BIN)/ruff check graphrl tests
 
-# Wall time of default runs on this machine (measured, not asserted).
+# Where the time goes (measured, never asserted): whole runs, phases, planner scaling;
+# tables in benchmarks/results/*.parquet and a figure. BENCH_ARGS=--sweep adds Fig. 3(a).
+BENCH_ARGS ?=
 bench: install
-	$(BIN)/python benchmarks/bench_default_run.py 3
+	$(BIN)/python benchmarks/bench.py $(BENCH_ARGS)
 
 # The README's 10-seed table: 10 default runs, then one table.
 SEEDS_DIR ?= outputs/seeds

@@ -1,0 +1,304 @@
+"""`make bench`: where the time goes, measured (never asserted in a test).
+
+    python benchmarks/bench.py [--sweep] [--repeat N] [--max-nodes N]
+
+Parts, each written to benchmarks/results/<part>.parquet and printed as a table:
+
+* runs     whole-process wall time and peak memory of `graphrl train task=puddle` (the
+           default run; the first of the repeats also pays any one-off compilation, so
+           it is reported on its own) and `graphrl train task=arm3`; with --sweep also
+           the Fig. 3(a) sweep (`graphrl train -m experiment=fig3a`).
+* phases   per-step time of the graph agent's phases on the default puddle run: sampling
+           (§4.1), scoring (§4.2), queue (§4.3), planning (§4.4, line 12 and the replan of
+           line 23), selection (§4.5), world (the environment executing the controller),
+           incorporation (§4.6, without its replan), measured by timing wrappers.
+* scaling  time per replan and per step against the node count, on a graph grown the way
+           the agent grows it (a new node next to an existing one unless one is nearer than
+           a minimum spacing, joined both ways to its neighbours, a visited edge re-costed
+           each step), up to --max-nodes nodes, beside
+           a full recompute by scipy's Dijkstra on the same graph; the fitted exponents.
+
+A figure of the scaling part goes to benchmarks/results/scaling.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "results"
+GRAPHRL = str(Path(sys.executable).parent / "graphrl")
+
+
+# runs ----------------------------------------------------------------------------------------
+def timed_process(args: list[str]) -> tuple[float, float]:
+    """Wall time (s) and peak resident memory (MB) of one graphrl process."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([GRAPHRL, *args], cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak, not the maximum so far
+    wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode:
+        raise SystemExit(f"error: graphrl {' '.join(args)} exited {proc.returncode}")
+    return wall, usage.ru_maxrss / 1024.0
+
+
+def bench_runs(repeat: int, sweep: bool) -> pd.DataFrame:
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        # every run reads the cached oracle: the optimum is not what is measured here
+        for task in ("puddle", "arm3"):
+            subprocess.run([GRAPHRL, "oracle", f"task={task}",
+                            f"hydra.run.dir={tmp}/oracle_{task}"], cwd=ROOT, check=True,
+                           capture_output=True)
+        for i in range(repeat):
+            wall, mem = timed_process(["train", "task=puddle", "progress=false",
+                                       f"hydra.run.dir={tmp}/puddle_{i}"])
+            rows.append({"run": "puddle (default, 900 s)", "repeat": i, "wall_s": wall,
+                         "peak_mb": mem})
+        wall, mem = timed_process(["train", "task=arm3", "progress=false",
+                                   f"hydra.run.dir={tmp}/arm"])
+        rows.append({"run": "arm3 (default, 900 s)", "repeat": 0, "wall_s": wall,
+                     "peak_mb": mem})
+        if sweep:
+            wall, mem = timed_process(["train", "-m", "experiment=fig3a",
+                                       f"hydra.sweep.dir={tmp}/fig3a"])
+            rows.append({"run": "Fig. 3(a) sweep (70 runs)", "repeat": 0, "wall_s": wall,
+                         "peak_mb": mem})
+    return pd.DataFrame(rows)
+
+
+# phases --------------------------------------------------------------------------------------
+def bench_phases() -> pd.DataFrame:
+    from hydra import compose, initialize_config_dir
+
+    from graphrl.agents import make_agent
+    from graphrl.app.config import CONF_DIR, agent_params
+    from graphrl.app.main import build_run_task
+    from graphrl.training import Budget, train
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="train", overrides=["progress=false"])
+    task = build_run_task(cfg)
+    agent_rng, run_rng = np.random.default_rng(0).spawn(2)
+    agent = make_agent(agent_params(cfg), task.prior, agent_rng)
+    spent: dict[str, float] = defaultdict(float)
+
+    def timed(name: str, fn):
+        def wrapper(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[name] += time.perf_counter() - t0
+        return wrapper
+
+    # the replan inside incorporate is planning, so incorporation is timed without it
+    agent.planners.replan_values = timed("planning", agent.planners.replan_values)
+    agent.replan = timed("planning", agent.replan)
+    agent.sample_new_node = timed("sampling", agent.sample_new_node)
+    agent.scorer.exploration_score = timed("scoring", agent.scorer.exploration_score)
+    agent.queue.insert_exploration_node = timed("queue", agent.queue.insert_exploration_node)
+    agent.select_action = timed("selection", agent.select_action)
+    agent.incorporate = timed("incorporation (+ planning)", agent.incorporate)
+    steps = [0]
+    make_world = task.make_world
+
+    def counted_world(rng):
+        world = make_world(rng)
+        execute = world.execute
+
+        def run(*args, **kwargs):
+            steps[0] += 1
+            return execute(*args, **kwargs)
+        world.execute = timed("world", run)
+        return world
+
+    # the training environment only: evaluation rollouts are timed as their own phase
+    first = [True]
+
+    def environment(rng):
+        from graphrl.tasks.base import EnvironmentInterface
+        if first[0]:
+            first[0] = False
+            return EnvironmentInterface(counted_world(rng))
+        return EnvironmentInterface(make_world(rng))
+
+    object.__setattr__(task, "environment", environment)
+    t0 = time.perf_counter()
+    train(task, agent, Budget(900.0, 100000, 5, 1), 0, run_rng, -1.0, "graph")
+    total = time.perf_counter() - t0
+    planning_in_incorporate = spent.pop("incorporation (+ planning)")
+    rows = [{"phase": k, "total_s": v} for k, v in sorted(spent.items())]
+    # incorporate's own replan was counted under planning already
+    rows.append({"phase": "incorporation", "total_s": planning_in_incorporate})
+    rows.append({"phase": "other (evaluation, bookkeeping)",
+                 "total_s": total - sum(r["total_s"] for r in rows)})
+    df = pd.DataFrame(rows)
+    df["per_step_ms"] = 1000 * df.total_s / max(steps[0], 1)
+    df["share"] = df.total_s / total
+    df.attrs["steps"], df.attrs["nodes"] = steps[0], agent.graph.n_nodes
+    return df
+
+
+# scaling -------------------------------------------------------------------------------------
+def bench_scaling(max_nodes: int, seed: int = 0) -> pd.DataFrame:
+    """Grow a graph like the agent does and time its incremental replans against Dijkstra."""
+    from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
+    from graphrl.agents.common.state_graph import StateGraph
+    from graphrl.agents.graph.planners import GraphPlanners
+
+    rng = np.random.default_rng(seed)
+    radius = 0.05
+    # a candidate this near a node is rejected (the agent's var_σ > θexp_min test), which
+    # caps the density at about one node per spacing², so the graph grows outwards
+    spacing = 0.35 * radius
+    side = 1.2 * spacing * np.sqrt(max_nodes)
+    graph = StateGraph(2, capacity=max_nodes + 16)
+    planners = GraphPlanners(graph)
+    cells: dict[tuple[int, int], list[int]] = defaultdict(list)  # neighbour search grid
+
+    def add(x: np.ndarray, goal: bool) -> int:
+        i = graph.add_node(x, goal)
+        planners.add_node(i)
+        cells[tuple((x // radius).astype(int))].append(i)
+        return i
+
+    def neighbours(x: np.ndarray) -> list[int]:
+        cx, cy = (x // radius).astype(int)
+        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in cells[(cx + dx, cy + dy)]]
+        pos = graph.positions
+        return [j for j in near if np.hypot(*(pos[j] - x)) <= radius]
+
+    add(np.array([side * 0.95, side * 0.95]), True)  # grow from the goal: every value finite
+    checkpoints = [n for n in (250, 500, 1000, 2000, 5000, 10000, 20000, 50000)
+                   if n <= max_nodes]
+    window: list[tuple[float, float]] = []
+    rows = []
+    while graph.n_nodes < max_nodes:
+        parent = int(rng.integers(graph.n_nodes))
+        angle, length = rng.uniform(0, 2 * np.pi), rng.uniform(0.3, 1.0) * radius
+        x = np.clip(graph.positions[parent] + length * np.array([np.cos(angle),
+                                                                 np.sin(angle)]), 0, side)
+        near = neighbours(x)
+        if any(np.hypot(*(graph.positions[j] - x)) < spacing for j in near):
+            continue
+        t0 = time.perf_counter()
+        i = add(x, False)
+        for j in near + [parent]:
+            if j != i and graph.edge_id(i, j) is None:
+                cost = float(np.hypot(*(graph.positions[j] - x)))
+                for a, b in ((i, j), (j, i)):
+                    graph.add_edge(a, b, -cost, visited=False)
+                    planners.edge_changed(a, b, visited=False)
+        # an observed edge costs more than promised (a puddle): values upstream rise
+        e = int(rng.integers(len(graph.src)))
+        if graph.alive[e]:
+            graph.observe_edge(e, graph.reward[e] * rng.uniform(1.0, 3.0))
+            planners.edge_changed(graph.src[e], graph.dst[e], visited=True)
+        t1 = time.perf_counter()
+        planners.V.replan()
+        t2 = time.perf_counter()
+        window.append((t2 - t1, t2 - t0))
+        if graph.n_nodes in checkpoints:
+            n = graph.n_nodes
+            live = graph.live_edges()
+            src = np.asarray(graph.src)[live]
+            dst = np.asarray(graph.dst)[live]
+            cost = edge_cost(np.asarray(graph.reward)[live])
+            goals = np.flatnonzero(graph.in_goal)
+            reps, t_full = 0, time.perf_counter()
+            while reps < 3 or time.perf_counter() - t_full < 0.2:
+                full = cost_to_terminal(reverse_csr(src, dst, cost, n), goals)
+                reps += 1
+            t_full = (time.perf_counter() - t_full) / reps
+            assert np.allclose(full, planners.V.costs(), rtol=1e-9, atol=1e-12)
+            recent = np.array(window[-max(50, len(window) // 10):])
+            rows.append({"nodes": n, "edges": len(live),
+                         "replan_ms": 1000 * float(np.mean(recent[:, 0])),
+                         "replan_median_ms": 1000 * float(np.median(recent[:, 0])),
+                         "step_ms": 1000 * float(np.mean(recent[:, 1])),
+                         "dijkstra_ms": 1000 * t_full})
+    return pd.DataFrame(rows)
+
+
+def exponent(x: np.ndarray, y: np.ndarray) -> float:
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def scaling_figure(df: pd.DataFrame, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for col, label in (("replan_ms", "incremental replan"), ("step_ms", "step (insert + replan)"),
+                       ("dijkstra_ms", "full Dijkstra (scipy)")):
+        ax.loglog(df.nodes, df[col], "o-", label=f"{label}, slope {exponent(df.nodes, df[col]):.2f}")
+    ax.set_xlabel("nodes")
+    ax.set_ylabel("time (ms)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    tmp = path.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=120)
+    os.replace(tmp, path)
+    plt.close(fig)
+
+
+def write(df: pd.DataFrame, name: str) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    tmp = RESULTS / f".{name}.parquet.tmp"
+    pq.write_table(pa.Table.from_pandas(df, preserve_index=False), tmp)
+    os.replace(tmp, RESULTS / f"{name}.parquet")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="default puddle runs (default 3)")
+    ap.add_argument("--sweep", action="store_true", help="also time the Fig. 3(a) sweep")
+    ap.add_argument("--max-nodes", type=int, default=20000, help="scaling: largest graph")
+    ap.add_argument("--only", choices=("runs", "phases", "scaling"), default=None)
+    args = ap.parse_args()
+    pd.set_option("display.width", 120)
+    if args.only in (None, "scaling"):
+        df = bench_scaling(args.max_nodes)
+        write(df, "scaling")
+        scaling_figure(df, RESULTS / "scaling.png")
+        print("\n## scaling (mean over the last steps before each size)\n")
+        print(df.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+        print(f"\nexponents: replan {exponent(df.nodes, df.replan_ms):.2f}, step "
+              f"{exponent(df.nodes, df.step_ms):.2f}, Dijkstra {exponent(df.nodes, df.dijkstra_ms):.2f}")
+    if args.only in (None, "phases"):
+        df = bench_phases()
+        write(df, "phases")
+        print(f"\n## phases of the default puddle run ({df.attrs['steps']} steps, "
+              f"{df.attrs['nodes']} nodes)\n")
+        print(df.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    if args.only in (None, "runs"):
+        df = bench_runs(args.repeat, args.sweep)
+        write(df, "runs")
+        print("\n## whole runs (the first puddle run also pays one-off compilation)\n")
+        print(df.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+        puddle = df[df.run.str.startswith("puddle")].wall_s
+        if len(puddle) > 1:
+            print(f"\npuddle: first {puddle.iloc[0]:.2f} s, median of the rest "
+                  f"{puddle.iloc[1:].median():.2f} s")
+
+
+if __name__ == "__main__":
+    main()
