@@ -24,7 +24,7 @@ test-fast: install
 	$(BIN)/python -m pytest -q -m "not slow"
 
 lint: install
-	$(BIN)/ruff check graphrl tests
+	$(BIN)/ruff check graphrl tests benchmarks
 
 # Where the time goes (measured, never asserted): whole runs, phases, planner scaling;
 # tables in benchmarks/results/*.parquet and a figure. BENCH_ARGS=--sweep adds Fig. 3(a).

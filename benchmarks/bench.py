@@ -245,7 +245,8 @@ def scaling_figure(df: pd.DataFrame, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
     for col, label in (("replan_ms", "incremental replan"), ("step_ms", "step (insert + replan)"),
                        ("dijkstra_ms", "full Dijkstra (scipy)")):
-        ax.loglog(df.nodes, df[col], "o-", label=f"{label}, slope {exponent(df.nodes, df[col]):.2f}")
+        slope = exponent(df.nodes, df[col])
+        ax.loglog(df.nodes, df[col], "o-", label=f"{label}, slope {slope:.2f}")
     ax.set_xlabel("nodes")
     ax.set_ylabel("time (ms)")
     ax.grid(True, which="both", alpha=0.3)
@@ -281,8 +282,9 @@ def main() -> None:
         scaling_figure(df, RESULTS / "scaling.png")
         print("\n## scaling (mean over the last steps before each size)\n")
         print(df.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-        print(f"\nexponents: replan {exponent(df.nodes, df.replan_ms):.2f}, step "
-              f"{exponent(df.nodes, df.step_ms):.2f}, Dijkstra {exponent(df.nodes, df.dijkstra_ms):.2f}")
+        fits = {c: exponent(df.nodes, df[c]) for c in ("replan_ms", "step_ms", "dijkstra_ms")}
+        print(f"\nexponents: replan {fits['replan_ms']:.2f}, step {fits['step_ms']:.2f}, "
+              f"Dijkstra {fits['dijkstra_ms']:.2f}")
     if args.only in (None, "phases"):
         df = bench_phases()
         write(df, "phases")
