@@ -46,14 +46,14 @@ figures: install
 		&& touch $(EXP)/fig2/.complete)
 	$(BIN)/graphrl plot $(EXP)/fig2 --out outputs/figures --name fig2 \
 		--title "Maze puddle world, seed 0 (Fig. 2)"
-	test -f $(EXP)/fig3a/.complete || ($(BIN)/graphrl train -m experiment=fig3a \
-		&& touch $(EXP)/fig3a/.complete)
-	$(BIN)/graphrl plot $(EXP)/fig3a --out outputs/figures --name fig3a \
-		--title "Puddle world, 10 seeds (Fig. 3a)"
-	test -f $(EXP)/fig3b/.complete || ($(BIN)/graphrl train -m experiment=fig3b \
-		&& touch $(EXP)/fig3b/.complete)
-	$(BIN)/graphrl plot $(EXP)/fig3b --out outputs/figures --name fig3b \
-		--title "Puddle world: noise and unknown goal, 10 seeds (Fig. 3b)"
+	test -f $(EXP)/fig3a_classic/.complete || ($(BIN)/graphrl train -m experiment=fig3a_classic \
+		&& touch $(EXP)/fig3a_classic/.complete)
+	$(BIN)/graphrl plot $(EXP)/fig3a_classic --out outputs/figures --name fig3a_classic \
+		--title "Classic puddle world, 10 seeds (Fig. 3a's comparison)"
+	test -f $(EXP)/fig3b_classic/.complete || ($(BIN)/graphrl train -m experiment=fig3b_classic \
+		&& touch $(EXP)/fig3b_classic/.complete)
+	$(BIN)/graphrl plot $(EXP)/fig3b_classic --out outputs/figures --name fig3b_classic \
+		--title "Classic puddle world: noise and unknown goal, 10 seeds (Fig. 3b's variants)"
 	test -f $(EXP)/fig5/.complete || ($(BIN)/graphrl train -m experiment=fig5 \
 		&& touch $(EXP)/fig5/.complete)
 	$(BIN)/graphrl plot $(EXP)/fig5 --out outputs/figures --name fig5 --statistic median \
