@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import dijkstra
 
+from graphrl.agents.common.edge_arrays import EdgeArrays
 from graphrl.agents.graph.planning import PrioritizedSweeping
 
 EDGE_COST = st.floats(0.01, 5.0, allow_nan=False)
@@ -20,19 +21,15 @@ TIE_COST = st.sampled_from([0.0, 0.0, 0.5, 1.0])
 
 
 class Graph:
-    """Dict-of-dicts directed graph; the planner only sees it through the callbacks."""
+    """Dict-of-dicts directed graph mirrored in `EdgeArrays`, which is all the planner sees."""
 
     def __init__(self) -> None:
         self.succ: dict[int, dict[int, float]] = {}
         self.pred: dict[int, set[int]] = {}
         self.exits: dict[int, float] = {}
-        self.planner = PrioritizedSweeping(self.successors, self.predecessors)
-
-    def successors(self, u: int):
-        return self.succ[u].items()
-
-    def predecessors(self, v: int):
-        return [(u, self.succ[u][v]) for u in sorted(self.pred[v])]
+        self.edge_ids: dict[tuple[int, int], int] = {}
+        self.arrays = EdgeArrays(node_capacity=4, edge_capacity=4)  # small: growth is tested
+        self.planner = PrioritizedSweeping(self.arrays)
 
     @property
     def n(self) -> int:
@@ -40,12 +37,16 @@ class Graph:
 
     def add_node(self) -> int:
         node = self.planner.add_node()
-        assert node == self.n
+        assert node == self.n == self.arrays.add_node(goal=False)
         self.succ[node] = {}
         self.pred[node] = set()
         return node
 
     def set_edge(self, u: int, v: int, cost: float) -> None:
+        if (u, v) in self.edge_ids:
+            self.arrays.set_cost(self.edge_ids[u, v], cost)
+        else:
+            self.edge_ids[u, v] = self.arrays.add_edge(u, v, cost, visited=False)
         self.succ[u][v] = cost
         self.pred[v].add(u)
         self.planner.edge_changed(u, v)
@@ -53,6 +54,7 @@ class Graph:
     def remove_edge(self, u: int, v: int) -> None:
         del self.succ[u][v]
         self.pred[v].discard(u)
+        self.arrays.remove_edge(self.edge_ids.pop((u, v)))
         self.planner.edge_changed(u, v)
 
     def set_exit(self, node: int, cost: float | None) -> None:

@@ -5,12 +5,16 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from graphrl.agents.common.edge_arrays import EdgeArrays
+
 
 class StateGraph:
     """Nodes with coordinates, directed edges with a reward estimate and a visited flag.
 
-    Adjacency is kept as per-node dicts (O(1) edge lookup while the graph grows); the
-    kd-tree over node coordinates is rebuilt lazily, only when a query follows an insertion.
+    Adjacency is kept as per-node dicts (O(1) edge lookup while the graph grows) and
+    mirrored, with each edge's cost (-reward) and visited flag, in `arrays` (an
+    `EdgeArrays`, the same edges in the same order) for the compiled planners; the kd-tree
+    over node coordinates is rebuilt lazily, only when a query follows an insertion.
     """
 
     def __init__(self, dim: int, capacity: int = 1024) -> None:
@@ -20,11 +24,8 @@ class StateGraph:
         self.in_goal: list[bool] = []
         self.succ: list[dict[int, int]] = []  # node -> {successor: edge id}
         self.pred: list[dict[int, int]] = []  # node -> {predecessor: edge id}
-        # the same adjacency with each edge's cost (-reward), in the same order: the planners
-        # iterate these dicts directly, the hot loop of every re-plan
-        self.succ_cost: list[dict[int, float]] = []
-        self.pred_cost: list[dict[int, float]] = []
-        self.n_goal_pred: list[int] = []  # in-edges from goal nodes, per node
+        # the same adjacency in arrays, edge ids shared: what the planners walk
+        self.arrays = EdgeArrays(capacity)
         self.src: list[int] = []
         self.dst: list[int] = []
         self.reward: list[float] = []
@@ -46,9 +47,7 @@ class StateGraph:
         self.in_goal.append(bool(in_goal))
         self.succ.append({})
         self.pred.append({})
-        self.succ_cost.append({})
-        self.pred_cost.append({})
-        self.n_goal_pred.append(0)
+        self.arrays.add_node(bool(in_goal))
         self._tree = None
         return self.n_nodes - 1
 
@@ -65,16 +64,14 @@ class StateGraph:
         self.alive.append(True)
         self.succ[i][j] = eid
         self.pred[j][i] = eid
-        self.succ_cost[i][j] = self.pred_cost[j][i] = -self.reward[eid]
-        self.n_goal_pred[j] += self.in_goal[i]
+        self.arrays.add_edge(i, j, -self.reward[eid], self.visited[eid])
         self.n_edges += 1
         return eid
 
     def remove_edge(self, i: int, j: int) -> None:
         eid = self.succ[i].pop(j)
         del self.pred[j][i]
-        del self.succ_cost[i][j], self.pred_cost[j][i]
-        self.n_goal_pred[j] -= self.in_goal[i]
+        self.arrays.remove_edge(eid)
         self.alive[eid] = False
         self.n_edges -= 1
 
@@ -87,8 +84,8 @@ class StateGraph:
             self.reward[eid] = float(reward)
             self.visited[eid] = True
         self.n_visits[eid] += 1
-        i, j = self.src[eid], self.dst[eid]
-        self.succ_cost[i][j] = self.pred_cost[j][i] = -self.reward[eid]
+        self.arrays.set_cost(eid, -self.reward[eid])
+        self.arrays.set_visited(eid)
 
     def _kdtree(self) -> cKDTree:
         if self._tree is None:

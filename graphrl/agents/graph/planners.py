@@ -27,38 +27,13 @@ class GraphPlanners:
 
     def __init__(self, graph: StateGraph, goal_ends_exploration: bool = True) -> None:
         self.graph = graph
-        self.V = PrioritizedSweeping(self._succ_all, self._pred_all)
-        if goal_ends_exploration:
-            # addition: an episode ends at a goal node, so V^exp has no edge out of one
-            self.V_exp = PrioritizedSweeping(self._succ_exp, self._pred_exp)
-        else:
-            self.V_exp = PrioritizedSweeping(self._succ_all, self._pred_all)
-        self.C = PrioritizedSweeping(self._pred_visited, self._succ_visited)
+        arrays = graph.arrays
+        self.V = PrioritizedSweeping(arrays)
+        # addition (goal_ends_exploration): an episode ends at a goal node, so V^exp has no
+        # edge out of one
+        self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration)
+        self.C = PrioritizedSweeping(arrays, reverse=True, visited_only=True)
         self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
-
-    # graph views handed to the planners ------------------------------------------------
-    def _succ_all(self, u: int):
-        return self.graph.succ_cost[u].items()
-
-    def _pred_all(self, v: int):
-        return self.graph.pred_cost[v].items()
-
-    def _succ_exp(self, u: int):
-        return () if self.graph.in_goal[u] else self.graph.succ_cost[u].items()
-
-    def _pred_exp(self, v: int):
-        g = self.graph
-        if not g.n_goal_pred[v]:
-            return g.pred_cost[v].items()
-        return ((u, c) for u, c in g.pred_cost[v].items() if not g.in_goal[u])
-
-    def _pred_visited(self, v: int):
-        g = self.graph
-        return ((u, -g.reward[e]) for u, e in g.pred[v].items() if g.visited[e])
-
-    def _succ_visited(self, u: int):
-        g = self.graph
-        return ((v, -g.reward[e]) for v, e in g.succ[u].items() if g.visited[e])
 
     # changes ---------------------------------------------------------------------------
     def add_node(self, node: int) -> None:
@@ -140,8 +115,8 @@ class GraphPlanners:
         while nodes[-1] != 0 and len(nodes) <= g.n_nodes:
             v = nodes[-1]
             # the predecessor a shortest path came through: ties go to the smaller id
-            best = min(self._pred_visited(v), key=lambda uc: (c[uc[0]] + uc[1], uc[0]),
-                       default=None)
+            best = min(((u, -g.reward[e]) for u, e in g.pred[v].items() if g.visited[e]),
+                       key=lambda uc: (c[uc[0]] + uc[1], uc[0]), default=None)
             if best is None:
                 break
             nodes.append(best[0])

@@ -9,11 +9,12 @@ actually affects.
 
 from __future__ import annotations
 
-import heapq
 import math
-from collections.abc import Callable, Iterable
 
 import numpy as np
+
+from graphrl.agents.common.edge_arrays import EdgeArrays
+from graphrl.agents.graph import sweep_kernels as k
 
 # A distance is (cost, hops).  Ties in cost are broken by the number of edges on the path.
 # Why: the ordering argument below needs every edge to *strictly* increase the distance.
@@ -23,7 +24,8 @@ import numpy as np
 # Counting hops makes (c, 1) > (0, 0) for every edge, restores the strict order, and
 # leaves the cost component equal to the true shortest cost (it is a lexicographic min).
 Dist = tuple[float, int]
-_INF: Dist = (math.inf, 0)
+
+_INITIAL_CAPACITY = 64  # nodes; the state arrays double when full
 
 
 class PrioritizedSweeping:
@@ -35,9 +37,12 @@ class PrioritizedSweeping:
     the corresponding values are ``V = -g``.
 
     Every node carries ``g`` (current estimate) and ``rhs`` (one-step lookahead from the
-    successors' ``g``).  A change only re-evaluates ``rhs`` of the node whose outgoing edge
-    or exit changed; nodes with ``g != rhs`` (inconsistent) wait in a priority queue keyed
-    by ``min(g, rhs)``.  ``replan`` pops the smallest key first:
+    successors' ``g``).  A change only marks the node whose outgoing edge or exit changed
+    as pending; ``replan`` first re-evaluates ``rhs`` of every pending node at once (the
+    same as re-evaluating it at each change: ``rhs(u)`` depends only on u's exit, u's edges
+    and its successors' ``g``, and ``g`` changes only inside ``replan``).  Nodes with
+    ``g != rhs`` (inconsistent) wait in a priority queue keyed by ``min(g, rhs)``, and
+    ``replan`` pops the smallest key first:
 
     * overconsistent (``g > rhs``): ``rhs`` is final, as every node that could still lower
       it has a larger key (edges strictly increase distances), so set ``g = rhs`` -- a
@@ -52,115 +57,81 @@ class PrioritizedSweeping:
     same float sums a Dijkstra would form, and exactness is what guarantees termination.
     Edge costs must be >= 0 (not checked per edge, to keep backups cheap); keys are
     ``(cost, hops)`` pairs, see ``Dist``, so zero-cost edges and cycles are handled.
+
+    The graph is an `EdgeArrays` owned by the caller, read through a view (``reverse``,
+    ``visited_only``, ``no_goal_out``: see `sweep_kernels`), so the planner never copies
+    edges and always sees the caller's current graph.  The work runs in compiled kernels
+    (`sweep_kernels`); this class holds the state arrays and the pending nodes.
     """
 
-    def __init__(
-        self,
-        successors: Callable[[int], Iterable[tuple[int, float]]],
-        predecessors: Callable[[int], Iterable[tuple[int, float]]],
-    ) -> None:
-        # The caller owns the graph and passes filtered views (e.g. visited edges only),
-        # so the planner never copies edges and always sees the caller's current graph.
-        self._successors = successors
-        self._predecessors = predecessors
-        self._g: list[Dist] = []
-        self._rhs: list[Dist] = []
+    def __init__(self, graph: EdgeArrays, reverse: bool = False, visited_only: bool = False,
+                 no_goal_out: bool = False) -> None:
+        self.graph = graph
+        self.view = (bool(reverse), bool(visited_only), bool(no_goal_out))
+        self._n = 0
+        self._fs, self._hs = _fresh_state(_INITIAL_CAPACITY)
+        # exits as given (None: non-terminal); the kernels read fs[F_EXIT], where a
+        # non-terminal's exit is inf: (inf, 0) is exactly "no path"
         self._exit: list[float | None] = []
-        # Key under which a node currently sits in the heap (None: not queued).  Heap
-        # entries whose key differs are stale and skipped (lazy deletion), which also
-        # keeps at most one live entry per node.
-        self._queued: list[Dist | None] = []
-        self._heap: list[tuple[Dist, int]] = []
-        self._cost = np.empty(64)  # float mirror of g for vectorised reads by the agent
+        # nodes whose rhs may have changed since the last replan (duplicates are harmless:
+        # a re-evaluation finds the same rhs and the node already queued under its key)
+        self._pending: list[int] = []
         self.n_backups: int = 0
 
     @property
     def n_nodes(self) -> int:
-        return len(self._g)
+        return self._n
 
     def add_node(self) -> int:
         """Add an isolated, non-terminal node; returns its id (= previous node count)."""
-        self._g.append(_INF)
-        self._rhs.append(_INF)  # g == rhs == inf: consistent, nothing to do
-        n = len(self._g)
-        if n > len(self._cost):
-            self._cost = np.concatenate([self._cost, np.empty_like(self._cost)])
-        self._cost[n - 1] = math.inf
-        self._exit.append(None)
-        self._queued.append(None)
-        return len(self._g) - 1
+        n = self._n
+        if n == self._fs.shape[1]:
+            fs, hs = _fresh_state(2 * n)
+            fs[:, :n], hs[:, :n] = self._fs, self._hs
+            self._fs, self._hs = fs, hs
+        self._n = n + 1
+        self._exit.append(None)  # g == rhs == (inf, 0): consistent, nothing to do
+        return n
 
     def set_exit(self, node: int, cost: float | None) -> None:
         """Let ``node`` terminate paying ``cost`` (>= 0); ``None`` makes it non-terminal."""
         if cost is not None and not cost >= 0:  # also rejects NaN
             raise ValueError(f"exit cost must be >= 0, got {cost}")
         self._exit[node] = None if cost is None else float(cost)
-        self._update(node)
+        self._fs[k.F_EXIT, node] = math.inf if cost is None else float(cost)
+        self._pending.append(node)
 
     def exit_cost(self, node: int) -> float | None:
         return self._exit[node]
 
     def edge_changed(self, u: int, v: int) -> None:
-        """Notify that edge ``u -> v`` was added, removed or re-costed in the caller's graph.
+        """Notify that edge ``u -> v`` (in this planner's view) was added, removed or re-costed.
 
-        Only ``rhs(u)`` depends on the edge, so that is all that is re-evaluated; the
-        effect on other nodes is propagated by ``replan``.
+        Only ``rhs(u)`` depends on the edge, so only u becomes pending; the effect on other
+        nodes is propagated by ``replan``.
         """
         del v  # part of the interface for clarity; u's successor scan sees the change
-        self._update(u)
+        self._pending.append(u)
 
     def replan(self) -> int:
         """Process all inconsistent nodes; returns the number of backups (pops) done."""
-        pops = 0
-        heap, g, rhs, queued, cost = self._heap, self._g, self._rhs, self._queued, self._cost
-        while heap:
-            key, u = heapq.heappop(heap)
-            if queued[u] != key:
-                continue  # stale entry: node was re-keyed or became consistent
-            queued[u] = None
-            pops += 1
-            # Invariant: a node is queued under key k iff it is inconsistent and
-            # k == min(g, rhs), so here g[u] != rhs[u].
-            old_gc, old_gh = g[u]
-            if g[u] > rhs[u]:
-                g[u] = rhs[u]
-                cost[u] = g[u][0]
-                gc, gh = g[u]
-                # g(u) fell: a predecessor's rhs can only fall to c + g(u), no rescan needed
-                for p, c in self._predecessors(u):
-                    s = c + gc
-                    rc, rh = rhs[p]
-                    if s < rc or (s == rc and gh + 1 < rh):  # (s, gh + 1) < rhs[p]
-                        rhs[p] = (s, gh + 1)
-                        self._requeue(p)
-            else:
-                g[u] = _INF
-                cost[u] = math.inf
-                self._update(u)
-                # g(u) rose: only predecessors whose rhs rested on u need a full rescan
-                for p, c in self._predecessors(u):
-                    if rhs[p] == (c + old_gc, old_gh + 1):
-                        self._update(p)
+        if not self._pending:
+            return 0  # every node is consistent between replans: nothing can be queued
+        pending = np.asarray(self._pending, dtype=np.int64)
+        self._pending = []
+        g = self.graph
+        pops = k.replan(pending, self._fs, self._hs, g.edge_int, g.node_int, g.cost,
+                        g.visited, g.goal, *self.view)
         self.n_backups += pops
         return pops
 
-    def _requeue(self, u: int) -> None:
-        g, r = self._g[u], self._rhs[u]
-        if g == r:
-            self._queued[u] = None
-            return
-        key = g if g < r else r
-        if self._queued[u] != key:
-            self._queued[u] = key
-            heapq.heappush(self._heap, (key, u))
-
     def cost(self, node: int) -> float:
         """Shortest cost-to-terminal of ``node`` (valid after ``replan``); inf if none."""
-        return self._g[node][0]
+        return float(self._fs[k.F_G, node])
 
     def costs(self) -> np.ndarray:
         """``g`` of all nodes as a float64 array (valid after ``replan``)."""
-        return self._cost[: len(self._g)]
+        return self._fs[k.F_G, : self._n]
 
     def best_successor(self, node: int) -> tuple[int | None, float]:
         """Greedy choice at ``node``: ``(v, c + g(v))`` or ``(None, exit)`` if stopping is best.
@@ -170,28 +141,15 @@ class PrioritizedSweeping:
         successors always reaches a terminal (hops strictly decrease), even through
         zero-cost edges.  Among equal successors the first one enumerated wins.
         """
-        v, best = self._lookahead(node)
-        return v, best[0]
+        g = self.graph
+        v, c, _ = k.lookahead(node, self._fs, self._hs, g.edge_int, g.node_int, g.cost,
+                              g.visited, g.goal, *self.view)
+        return (None if v < 0 else int(v)), float(c)
 
-    def _lookahead(self, u: int) -> tuple[int | None, Dist]:
-        # rhs(u) and its argmin (None: the exit).  Scans only u's successors, which keeps
-        # each backup cheap.  (inf, k) never beats _INF = (inf, 0), so unreachable
-        # successors are skipped and "no path" is always represented by _INF exactly.
-        ex = self._exit[u]
-        best_v: int | None = None
-        bc, bh = _INF if ex is None else (ex, 0)
-        g = self._g
-        for v, c in self._successors(u):
-            gc, gh = g[v]
-            s = c + gc
-            # (s, gh + 1) < (bc, bh), spelled out: this loop is the agent's hot spot, and
-            # building a tuple per edge costs more than the comparison
-            if s < bc or (s == bc and gh + 1 < bh):
-                best_v, bc, bh = v, s, gh + 1
-        return best_v, (bc, bh)
 
-    def _update(self, u: int) -> None:
-        # Re-evaluate rhs(u) and (re)queue u iff it is inconsistent.  Exact equality is
-        # the consistency test: an epsilon could hide real changes and break exactness.
-        self._rhs[u] = self._lookahead(u)[1]
-        self._requeue(u)  # any stale heap entry for u is skipped on pop
+def _fresh_state(capacity: int) -> tuple[np.ndarray, np.ndarray]:
+    """State arrays of ``capacity`` fresh nodes: g = rhs = (inf, 0), no exit, not queued."""
+    fs = np.full((4, capacity), math.inf)
+    hs = np.zeros((3, capacity), dtype=np.int64)
+    hs[k.H_Q] = k.NOT_QUEUED
+    return fs, hs
