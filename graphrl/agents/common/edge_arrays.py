@@ -1,74 +1,164 @@
 """A directed graph's adjacency in flat arrays, for compiled code to walk.
 
-Edges get ids in creation order and keep them; a removed edge stays in the arrays (its
-slot is never reused) but leaves its endpoints' lists.  Every node has a doubly linked
-list of its out-edges and one of its in-edges, both in insertion order, so adding and
-removing an edge is O(1) and a node's edges are enumerated in the same order as the
-insertion-ordered dicts they mirror.  Arrays double in capacity when full.
+Edges get ids in creation order and keep them; a removed edge stays in the per-edge arrays
+(its id is never reused) but leaves its endpoints' lists.  Every node has a list of its
+out-edges and one of its in-edges, both in insertion order, so a node's edges are
+enumerated in the same order as the insertion-ordered dicts they mirror.
 
-The layout is a handful of 2-D arrays (rows named by the constants below) rather than one
-array per field, so a compiled kernel takes few arguments: dispatch cost grows with them.
+Each list is a contiguous block of a pool (CSR-like, but growable): the block holds the
+neighbour, the flags and the cost of every edge inline, so a scan over a node's edges --
+the planners' inner loop -- reads memory sequentially instead of chasing pointers.  A full
+block moves to the pool's end with twice the room (the old block is left unused: at most
+as much again as the live entries); removing an edge shifts the rest of its block down.
+All arrays double in capacity when full.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-# rows of `edge_int` (per edge)
-SRC, DST, OUT_NEXT, OUT_PREV, IN_NEXT, IN_PREV = range(6)
-# rows of `node_int` (per node); -1 ends a list
-OUT_HEAD, OUT_TAIL, IN_HEAD, IN_TAIL = range(4)
-NIL = -1
+# rows of `node_int` (per node): per direction the block's start, its used length and its
+# room; OUT_START/IN_START + 1 is the length row, which is how the kernels find it
+OUT_START, OUT_DEG, IN_START, IN_DEG, OUT_ROOM, IN_ROOM = range(6)
+# rows of a pool's int array (per slot): the neighbour at the other end, the flags, the edge
+NBR, FLAGS, EID = range(3)
+# flag bits of a slot
+VISITED, SRC_GOAL = 1, 2
+_FIRST_BLOCK = 4  # slots of a node's first block in each direction
 
 
 class EdgeArrays:
-    """Nodes (with a goal flag) and directed edges with a cost and a visited flag."""
+    """Nodes (with a goal flag) and directed edges with a cost and a visited flag.
+
+    ``out_int``/``out_cost`` and ``in_int``/``in_cost`` are the two pools; ``node_int``
+    says where each node's blocks are.  Per edge: ``src``, ``dst`` and its slot in each
+    pool (``out_slot``, ``in_slot``; -1 once removed).
+    """
 
     def __init__(self, node_capacity: int = 1024, edge_capacity: int = 4096) -> None:
         self.n_nodes = 0
         self.n_edge_ids = 0  # edge ids handed out, removed ones included
-        self.node_int = np.full((4, node_capacity), NIL, dtype=np.int64)
+        self.node_int = np.zeros((6, node_capacity), dtype=np.int64)
         self.goal = np.zeros(node_capacity, dtype=np.bool_)
-        self.edge_int = np.full((6, edge_capacity), NIL, dtype=np.int64)
-        self.cost = np.zeros(edge_capacity)
-        self.visited = np.zeros(edge_capacity, dtype=np.bool_)
+        self.edge_int = np.full((4, edge_capacity), -1, dtype=np.int64)  # rows: _E_*
+        self.out_int = np.zeros((3, 2 * edge_capacity), dtype=np.int64)
+        self.out_cost = np.zeros(2 * edge_capacity)
+        self.in_int = np.zeros((3, 2 * edge_capacity), dtype=np.int64)
+        self.in_cost = np.zeros(2 * edge_capacity)
+        self._used = {"out": 0, "in": 0}  # slots of each pool handed to blocks
+
+    # per-edge views, for callers and tests
+    @property
+    def src(self) -> np.ndarray:
+        return self.edge_int[_E_SRC, : self.n_edge_ids]
+
+    @property
+    def dst(self) -> np.ndarray:
+        return self.edge_int[_E_DST, : self.n_edge_ids]
 
     def add_node(self, goal: bool) -> int:
         n = self.n_nodes
         if n == self.goal.shape[0]:
-            self.node_int = _grow(self.node_int, NIL)
+            self.node_int = _grow(self.node_int, 0)
             self.goal = _grow(self.goal, False)
         self.goal[n] = goal
+        for start, room, pool in ((OUT_START, OUT_ROOM, "out"), (IN_START, IN_ROOM, "in")):
+            self.node_int[start, n] = self._allocate(pool, _FIRST_BLOCK)
+            self.node_int[start + 1, n] = 0
+            self.node_int[room, n] = _FIRST_BLOCK
         self.n_nodes = n + 1
         return n
 
     def add_edge(self, u: int, v: int, cost: float, visited: bool) -> int:
-        """Append edge u -> v at the end of u's out-list and v's in-list; returns its id."""
+        """Append edge u -> v to u's out-list and v's in-list; returns its id."""
         e = self.n_edge_ids
-        if e == self.cost.shape[0]:
-            self.edge_int = _grow(self.edge_int, NIL)
-            self.cost = _grow(self.cost, 0.0)
-            self.visited = _grow(self.visited, False)
-        ei, ni = self.edge_int, self.node_int
-        ei[SRC, e] = u
-        ei[DST, e] = v
-        self.cost[e] = cost
-        self.visited[e] = visited
-        _link(ei, ni, e, u, OUT_NEXT, OUT_PREV, OUT_HEAD, OUT_TAIL)
-        _link(ei, ni, e, v, IN_NEXT, IN_PREV, IN_HEAD, IN_TAIL)
+        if e == self.edge_int.shape[1]:
+            self.edge_int = _grow(self.edge_int, -1)
+        self.edge_int[_E_SRC, e] = u
+        self.edge_int[_E_DST, e] = v
+        flags = (VISITED if visited else 0) | (SRC_GOAL if self.goal[u] else 0)
+        self.edge_int[_E_OUT, e] = self._append("out", u, v, e, flags, cost)
+        self.edge_int[_E_IN, e] = self._append("in", v, u, e, flags, cost)
         self.n_edge_ids = e + 1
         return e
 
     def remove_edge(self, e: int) -> None:
-        ei, ni = self.edge_int, self.node_int
-        _unlink(ei, ni, e, int(ei[SRC, e]), OUT_NEXT, OUT_PREV, OUT_HEAD, OUT_TAIL)
-        _unlink(ei, ni, e, int(ei[DST, e]), IN_NEXT, IN_PREV, IN_HEAD, IN_TAIL)
+        ei = self.edge_int
+        self._delete("out", int(ei[_E_SRC, e]), int(ei[_E_OUT, e]))
+        self._delete("in", int(ei[_E_DST, e]), int(ei[_E_IN, e]))
+        ei[_E_OUT, e] = ei[_E_IN, e] = -1
 
     def set_cost(self, e: int, cost: float) -> None:
-        self.cost[e] = cost
+        self.out_cost[self.edge_int[_E_OUT, e]] = cost
+        self.in_cost[self.edge_int[_E_IN, e]] = cost
 
-    def set_visited(self, e: int, visited: bool = True) -> None:
-        self.visited[e] = visited
+    def set_visited(self, e: int) -> None:
+        self.out_int[FLAGS, self.edge_int[_E_OUT, e]] |= VISITED
+        self.in_int[FLAGS, self.edge_int[_E_IN, e]] |= VISITED
+
+    def edges_of(self, node: int, pool: str) -> np.ndarray:
+        """Edge ids of node's out- ("out") or in-list ("in"), in list order."""
+        start = OUT_START if pool == "out" else IN_START
+        s, d = self.node_int[start, node], self.node_int[start + 1, node]
+        return self._pool(pool)[0][EID, s: s + d]
+
+    # pools ------------------------------------------------------------------------------
+    def _pool(self, pool: str) -> tuple[np.ndarray, np.ndarray]:
+        return (self.out_int, self.out_cost) if pool == "out" else (self.in_int, self.in_cost)
+
+    def _set_pool(self, pool: str, ints: np.ndarray, cost: np.ndarray) -> None:
+        if pool == "out":
+            self.out_int, self.out_cost = ints, cost
+        else:
+            self.in_int, self.in_cost = ints, cost
+
+    def _allocate(self, pool: str, size: int) -> int:
+        """First slot of a fresh block of `size` slots at the pool's end."""
+        first = self._used[pool]
+        ints, cost = self._pool(pool)
+        while first + size > cost.shape[0]:
+            ints, cost = _grow(ints, 0), _grow(cost, 0.0)
+        self._set_pool(pool, ints, cost)
+        self._used[pool] = first + size
+        return first
+
+    def _append(self, pool: str, node: int, nbr: int, e: int, flags: int,
+                cost: float) -> int:
+        start, room = (OUT_START, OUT_ROOM) if pool == "out" else (IN_START, IN_ROOM)
+        ni = self.node_int
+        s, d = int(ni[start, node]), int(ni[start + 1, node])
+        if d == ni[room, node]:
+            # full: move the block to the pool's end with twice the room
+            new = self._allocate(pool, 2 * d)
+            ints, costs = self._pool(pool)
+            ints[:, new: new + d] = ints[:, s: s + d]
+            costs[new: new + d] = costs[s: s + d]
+            self.edge_int[_E_OUT if pool == "out" else _E_IN, ints[EID, new: new + d]] = (
+                np.arange(new, new + d))
+            ni[start, node], ni[room, node] = new, 2 * d
+            s = new
+        ints, costs = self._pool(pool)
+        k = s + d
+        ints[NBR, k], ints[FLAGS, k], ints[EID, k] = nbr, flags, e
+        costs[k] = cost
+        ni[start + 1, node] = d + 1
+        return k
+
+    def _delete(self, pool: str, node: int, k: int) -> None:
+        start = OUT_START if pool == "out" else IN_START
+        ni = self.node_int
+        s, d = int(ni[start, node]), int(ni[start + 1, node])
+        end = s + d
+        ints, costs = self._pool(pool)
+        # shift the rest of the block down one slot: the list keeps its order
+        ints[:, k: end - 1] = ints[:, k + 1: end]
+        costs[k: end - 1] = costs[k + 1: end]
+        self.edge_int[_E_OUT if pool == "out" else _E_IN, ints[EID, k: end - 1]] -= 1
+        ni[start + 1, node] = d - 1
+
+
+# rows of `edge_int` (per edge id): endpoints and the edge's slot in each pool
+_E_SRC, _E_DST, _E_OUT, _E_IN = range(4)
 
 
 def _grow(a: np.ndarray, fill) -> np.ndarray:
@@ -77,29 +167,3 @@ def _grow(a: np.ndarray, fill) -> np.ndarray:
     new = np.full(shape, fill, dtype=a.dtype)
     new[..., : a.shape[-1]] = a
     return new
-
-
-def _link(ei: np.ndarray, ni: np.ndarray, e: int, node: int, nxt: int, prv: int,
-          head: int, tail: int) -> None:
-    last = ni[tail, node]
-    ei[prv, e] = last
-    ei[nxt, e] = NIL
-    if last == NIL:
-        ni[head, node] = e
-    else:
-        ei[nxt, last] = e
-    ni[tail, node] = e
-
-
-def _unlink(ei: np.ndarray, ni: np.ndarray, e: int, node: int, nxt: int, prv: int,
-            head: int, tail: int) -> None:
-    a, b = ei[prv, e], ei[nxt, e]
-    if a == NIL:
-        ni[head, node] = b
-    else:
-        ei[nxt, a] = b
-    if b == NIL:
-        ni[tail, node] = a
-    else:
-        ei[prv, b] = a
-    ei[prv, e] = ei[nxt, e] = NIL

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from graphrl.agents.common.edge_arrays import EdgeArrays
+from graphrl.agents.common.edge_arrays import IN_START, OUT_START, SRC_GOAL, VISITED, EdgeArrays
 from graphrl.agents.graph import sweep_kernels as k
 
 # A distance is (cost, hops).  Ties in cost are broken by the number of edges on the path.
@@ -58,8 +58,9 @@ class PrioritizedSweeping:
     Edge costs must be >= 0 (not checked per edge, to keep backups cheap); keys are
     ``(cost, hops)`` pairs, see ``Dist``, so zero-cost edges and cycles are handled.
 
-    The graph is an `EdgeArrays` owned by the caller, read through a view (``reverse``,
-    ``visited_only``, ``no_goal_out``: see `sweep_kernels`), so the planner never copies
+    The graph is an `EdgeArrays` owned by the caller, read through a view (``reverse``:
+    successors along in-edges; ``visited_only``; ``no_goal_out``: no edge out of a goal
+    node; see `sweep_kernels`), so the planner never copies
     edges and always sees the caller's current graph.  The work runs in compiled kernels
     (`sweep_kernels`); this class holds the state arrays and the pending nodes.
     """
@@ -67,9 +68,13 @@ class PrioritizedSweeping:
     def __init__(self, graph: EdgeArrays, reverse: bool = False, visited_only: bool = False,
                  no_goal_out: bool = False) -> None:
         self.graph = graph
-        self.view = (bool(reverse), bool(visited_only), bool(no_goal_out))
+        self.reverse = bool(reverse)
+        # slot filter of the view: flags & mask == want
+        self.mask = (VISITED if visited_only else 0) | (SRC_GOAL if no_goal_out else 0)
+        self.want = VISITED if visited_only else 0
         self._n = 0
         self._fs, self._hs = _fresh_state(_INITIAL_CAPACITY)
+        self._heap = np.empty(_INITIAL_CAPACITY, dtype=np.int64)  # the queue, in replan
         # exits as given (None: non-terminal); the kernels read fs[F_EXIT], where a
         # non-terminal's exit is inf: (inf, 0) is exactly "no path"
         self._exit: list[float | None] = []
@@ -89,6 +94,7 @@ class PrioritizedSweeping:
             fs, hs = _fresh_state(2 * n)
             fs[:, :n], hs[:, :n] = self._fs, self._hs
             self._fs, self._hs = fs, hs
+            self._heap = np.empty(2 * n, dtype=np.int64)
         self._n = n + 1
         self._exit.append(None)  # g == rhs == (inf, 0): consistent, nothing to do
         return n
@@ -119,9 +125,8 @@ class PrioritizedSweeping:
             return 0  # every node is consistent between replans: nothing can be queued
         pending = np.asarray(self._pending, dtype=np.int64)
         self._pending = []
-        g = self.graph
-        pops = k.replan(pending, self._fs, self._hs, g.edge_int, g.node_int, g.cost,
-                        g.visited, g.goal, *self.view)
+        pops = k.replan(pending, self._fs, self._hs, self._heap, self.graph.node_int,
+                        *self._succ(), *self._pred(), self.mask, self.want)
         self.n_backups += pops
         return pops
 
@@ -141,15 +146,25 @@ class PrioritizedSweeping:
         successors always reaches a terminal (hops strictly decrease), even through
         zero-cost edges.  Among equal successors the first one enumerated wins.
         """
-        g = self.graph
-        v, c, _ = k.lookahead(node, self._fs, self._hs, g.edge_int, g.node_int, g.cost,
-                              g.visited, g.goal, *self.view)
+        v, c, _ = k.lookahead(node, self._fs, self._hs, self.graph.node_int, *self._succ(),
+                              self.mask, self.want)
         return (None if v < 0 else int(v)), float(c)
+
+    # the pools the view reads (looked up each time: a pool is replaced when it grows)
+    def _succ(self) -> tuple[np.ndarray, np.ndarray, int]:
+        g = self.graph
+        return (g.in_int, g.in_cost, IN_START) if self.reverse else (
+            g.out_int, g.out_cost, OUT_START)
+
+    def _pred(self) -> tuple[np.ndarray, np.ndarray, int]:
+        g = self.graph
+        return (g.out_int, g.out_cost, OUT_START) if self.reverse else (
+            g.in_int, g.in_cost, IN_START)
 
 
 def _fresh_state(capacity: int) -> tuple[np.ndarray, np.ndarray]:
     """State arrays of ``capacity`` fresh nodes: g = rhs = (inf, 0), no exit, not queued."""
     fs = np.full((4, capacity), math.inf)
-    hs = np.zeros((3, capacity), dtype=np.int64)
-    hs[k.H_Q] = k.NOT_QUEUED
+    hs = np.zeros((4, capacity), dtype=np.int64)
+    hs[k.H_POS] = k.NOT_QUEUED
     return fs, hs

@@ -2,16 +2,15 @@
 
 Pure functions over arrays (numba, no classes): the planner's state is two 2-D arrays,
 ``fs`` (float rows, see F_*) and ``hs`` (int rows, see H_*), one column per node; the
-graph is an `EdgeArrays`' ``edge_int``/``node_int``/``cost``/``visited``/``goal``.  A
-*view* selects which edges the planner sees and in which direction:
-
-* ``reverse``: a node's successors are the sources of its in-edges (the graph read
-  backwards, for the path return from the start);
-* ``visited_only``: only edges with the visited flag;
-* ``no_goal_out``: no edge whose source is a goal node.
+graph is an `EdgeArrays`: ``node_int`` and two pools of edge slots.  A planner's *view*
+is which pool holds its successors (``s_*``: the out-pool, or the in-pool for the graph
+read backwards) and which its predecessors (``p_*``: the other one), plus a slot filter:
+a slot is seen iff ``flags & mask == want`` (e.g. visited edges only, or no edge out of a
+goal node).  ``*_start`` is the `node_int` row of the blocks' starts; the row after it
+holds their lengths.
 
 A distance is a (cost, hops) pair compared lexicographically, spelled out as two scalars
-(``_less``); see `planning.py` for why.  Every candidate is formed as ``cost[e] + g(v)``,
+(``_less``); see `planning.py` for why.  Every candidate is formed as ``cost + g(v)``,
 the same float sum the pure-Python planner formed, so values are bit-identical.
 """
 
@@ -20,21 +19,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from graphrl.agents.common.edge_arrays import (
-    DST,
-    IN_HEAD,
-    IN_NEXT,
-    OUT_HEAD,
-    OUT_NEXT,
-    SRC,
-)
+from graphrl.agents.common.edge_arrays import FLAGS, NBR
 
 # rows of fs (float64): g and rhs cost parts, exit cost (inf: non-terminal), queued key cost
 F_G, F_RHS, F_EXIT, F_Q = range(4)
-# rows of hs (int64): g and rhs hop counts, queued key hops (-1: not queued)
-H_G, H_RHS, H_Q = range(3)
+# rows of hs (int64): g and rhs hop counts, queued key hops, place in the heap (-1: none)
+H_G, H_RHS, H_Q, H_POS = range(4)
 NOT_QUEUED = -1
-_HEAP_START = 64  # entries; the replan loop's heap doubles when full
 
 
 @njit(cache=True, inline="always")
@@ -42,18 +33,8 @@ def _less(c1: float, h1: int, c2: float, h2: int) -> bool:
     return c1 < c2 or (c1 == c2 and h1 < h2)
 
 
-@njit(cache=True, inline="always")
-def _in_view(e, edge_int, visited, goal, visited_only, no_goal_out) -> bool:
-    if visited_only and not visited[e]:
-        return False
-    if no_goal_out and goal[edge_int[SRC, e]]:
-        return False
-    return True
-
-
 @njit(cache=True)
-def lookahead(u, fs, hs, edge_int, node_int, cost, visited, goal,
-              reverse, visited_only, no_goal_out):
+def lookahead(u, fs, hs, node_int, s_int, s_cost, s_start, mask, want):
     """rhs(u) = min(exit(u), min over successors c + g(v)) and its argmin (-1: the exit).
 
     The exit is (exit, 0), and a non-terminal's exit is (inf, 0) = "no path"; (inf, k)
@@ -63,155 +44,156 @@ def lookahead(u, fs, hs, edge_int, node_int, cost, visited, goal,
     bc = fs[F_EXIT, u]
     bh = 0
     best = -1
-    if reverse:
-        e, nxt, other = node_int[IN_HEAD, u], IN_NEXT, SRC
-    else:
-        e, nxt, other = node_int[OUT_HEAD, u], OUT_NEXT, DST
-    while e >= 0:
-        if _in_view(e, edge_int, visited, goal, visited_only, no_goal_out):
-            v = edge_int[other, e]
-            s = cost[e] + fs[F_G, v]
+    first = node_int[s_start, u]
+    for k in range(first, first + node_int[s_start + 1, u]):
+        if (s_int[FLAGS, k] & mask) == want:
+            v = s_int[NBR, k]
+            s = s_cost[k] + fs[F_G, v]
             h = hs[H_G, v] + 1
             if _less(s, h, bc, bh):
                 best, bc, bh = v, s, h
-        e = edge_int[nxt, e]
     return best, bc, bh
 
 
+# The queue is an indexed binary min-heap of nodes (``heap``, with each node's place in
+# hs[H_POS]) ordered by the node's key (fs[F_Q], hs[H_Q]) and then its id, so every node is
+# in it at most once and never more than n entries are needed.  It pops in the same order
+# as a heapq of ((cost, hops), node) tuples with lazy deletion: the live entries are the
+# same, and ties in key go to the smaller id in both.
+
 @njit(cache=True, inline="always")
-def _push(heap_c, heap_h, heap_n, size, c, h, n):
-    # binary min-heap on (cost, hops, node): ties in key go to the smaller node id, as
-    # with heapq over ((cost, hops), node) tuples
-    if size == heap_c.shape[0]:
-        nc = np.empty(2 * size)
-        nh = np.empty(2 * size, np.int64)
-        nn = np.empty(2 * size, np.int64)
-        nc[:size] = heap_c
-        nh[:size] = heap_h
-        nn[:size] = heap_n
-        heap_c, heap_h, heap_n = nc, nh, nn
-    i = size
+def _before(a, b, fs, hs) -> bool:
+    ac, bc = fs[F_Q, a], fs[F_Q, b]
+    if ac != bc:
+        return ac < bc
+    ah, bh = hs[H_Q, a], hs[H_Q, b]
+    if ah != bh:
+        return ah < bh
+    return a < b
+
+
+@njit(cache=True)
+def _sift_up(heap, i, fs, hs):
+    u = heap[i]
     while i > 0:
-        p = (i - 1) >> 1
-        pc, ph, pn = heap_c[p], heap_h[p], heap_n[p]
-        if pc < c or (pc == c and (ph < h or (ph == h and pn < n))):
+        parent = (i - 1) >> 1
+        w = heap[parent]
+        if not _before(u, w, fs, hs):
             break
-        heap_c[i], heap_h[i], heap_n[i] = pc, ph, pn
-        i = p
-    heap_c[i], heap_h[i], heap_n[i] = c, h, n
-    return heap_c, heap_h, heap_n, size + 1
+        heap[i] = w
+        hs[H_POS, w] = i
+        i = parent
+    heap[i] = u
+    hs[H_POS, u] = i
 
 
-@njit(cache=True, inline="always")
-def _pop(heap_c, heap_h, heap_n, size):
-    # returns the smallest entry and the new size; the last entry sifts down from the root
-    top_c, top_h, top_n = heap_c[0], heap_h[0], heap_n[0]
-    size -= 1
-    c, h, n = heap_c[size], heap_h[size], heap_n[size]
-    i = 0
+@njit(cache=True)
+def _sift_down(heap, size, i, fs, hs):
+    u = heap[i]
     while True:
-        k = 2 * i + 1
-        if k >= size:
+        child = 2 * i + 1
+        if child >= size:
             break
-        r = k + 1
-        if r < size:
-            kc, kh, kn = heap_c[k], heap_h[k], heap_n[k]
-            rc, rh, rn = heap_c[r], heap_h[r], heap_n[r]
-            if rc < kc or (rc == kc and (rh < kh or (rh == kh and rn < kn))):
-                k = r
-        kc, kh, kn = heap_c[k], heap_h[k], heap_n[k]
-        if c < kc or (c == kc and (h < kh or (h == kh and n < kn))):
+        if child + 1 < size and _before(heap[child + 1], heap[child], fs, hs):
+            child += 1
+        w = heap[child]
+        if not _before(w, u, fs, hs):
             break
-        heap_c[i], heap_h[i], heap_n[i] = kc, kh, kn
-        i = k
-    if size > 0:
-        heap_c[i], heap_h[i], heap_n[i] = c, h, n
-    return top_c, top_h, top_n, size
+        heap[i] = w
+        hs[H_POS, w] = i
+        i = child
+    heap[i] = u
+    hs[H_POS, u] = i
 
 
-@njit(cache=True, inline="always")
-def _requeue(u, fs, hs, heap_c, heap_h, heap_n, size):
-    # queue u under min(g, rhs) iff it is inconsistent; an entry whose key differs from
-    # the node's current key is stale and skipped on pop (lazy deletion)
+@njit(cache=True)
+def _remove(heap, size, u, fs, hs):
+    # take u out of the heap; returns the new size
+    i = hs[H_POS, u]
+    hs[H_POS, u] = NOT_QUEUED
+    size -= 1
+    if i < size:
+        # the last entry fills the hole and moves up or down to its place
+        last = heap[size]
+        heap[i] = last
+        _sift_up(heap, i, fs, hs)
+        _sift_down(heap, size, hs[H_POS, last], fs, hs)
+    return size
+
+
+@njit(cache=True)
+def _requeue(u, fs, hs, heap, size):
+    # queue u under min(g, rhs) iff it is inconsistent; returns the new heap size
     gc, gh = fs[F_G, u], hs[H_G, u]
     rc, rh = fs[F_RHS, u], hs[H_RHS, u]
+    queued = hs[H_POS, u] >= 0
     if gc == rc and gh == rh:
-        hs[H_Q, u] = NOT_QUEUED
-        return heap_c, heap_h, heap_n, size
+        if queued:
+            size = _remove(heap, size, u, fs, hs)
+        return size
     if _less(gc, gh, rc, rh):
         kc, kh = gc, gh
     else:
         kc, kh = rc, rh
+    if not queued:
+        fs[F_Q, u], hs[H_Q, u] = kc, kh
+        heap[size] = u
+        _sift_up(heap, size, fs, hs)
+        return size + 1
     if not (fs[F_Q, u] == kc and hs[H_Q, u] == kh):
-        fs[F_Q, u] = kc
-        hs[H_Q, u] = kh
-        heap_c, heap_h, heap_n, size = _push(heap_c, heap_h, heap_n, size, kc, kh, u)
-    return heap_c, heap_h, heap_n, size
+        fs[F_Q, u], hs[H_Q, u] = kc, kh
+        i = hs[H_POS, u]
+        _sift_up(heap, i, fs, hs)
+        _sift_down(heap, size, hs[H_POS, u], fs, hs)
+    return size
 
 
 @njit(cache=True)
-def replan(pending, fs, hs, edge_int, node_int, cost, visited, goal,
-           reverse, visited_only, no_goal_out):
+def replan(pending, fs, hs, heap, node_int, s_int, s_cost, s_start, p_int, p_cost,
+           p_start, mask, want):
     """Re-evaluate rhs of the ``pending`` nodes, then sweep until all are consistent.
 
-    Returns the number of backups (non-stale pops).  The heap lives only inside this
-    call: every node is consistent when it returns, so nothing is queued in between.
+    Returns the number of backups (pops).  ``heap`` (room for every node) is empty on
+    entry and on return: every node is consistent then, so nothing is queued in between.
     """
-    heap_c = np.empty(_HEAP_START)
-    heap_h = np.empty(_HEAP_START, np.int64)
-    heap_n = np.empty(_HEAP_START, np.int64)
     size = 0
     for i in range(pending.shape[0]):
         u = pending[i]
-        _, fs[F_RHS, u], hs[H_RHS, u] = lookahead(u, fs, hs, edge_int, node_int, cost,
-                                                  visited, goal, reverse, visited_only,
-                                                  no_goal_out)
-        heap_c, heap_h, heap_n, size = _requeue(u, fs, hs, heap_c, heap_h, heap_n, size)
-    # predecessors in the view: the other list of each node, read at the other end
-    if reverse:
-        pred_row, pred_next, pred_other = OUT_HEAD, OUT_NEXT, DST
-    else:
-        pred_row, pred_next, pred_other = IN_HEAD, IN_NEXT, SRC
+        _, fs[F_RHS, u], hs[H_RHS, u] = lookahead(u, fs, hs, node_int, s_int, s_cost,
+                                                  s_start, mask, want)
+        size = _requeue(u, fs, hs, heap, size)
     pops = 0
     while size > 0:
-        kc, kh, u, size = _pop(heap_c, heap_h, heap_n, size)
-        if not (fs[F_Q, u] == kc and hs[H_Q, u] == kh):
-            continue  # stale entry: node was re-keyed or became consistent
-        hs[H_Q, u] = NOT_QUEUED
+        u = heap[0]
+        size = _remove(heap, size, u, fs, hs)
         pops += 1
         old_gc, old_gh = fs[F_G, u], hs[H_G, u]
+        first = node_int[p_start, u]
+        last = first + node_int[p_start + 1, u]
         if _less(fs[F_RHS, u], hs[H_RHS, u], old_gc, old_gh):
             # overconsistent: rhs is final (a Dijkstra step); a predecessor's rhs can
             # only fall to c + g(u), no rescan needed
             gc, gh = fs[F_RHS, u], hs[H_RHS, u]
             fs[F_G, u], hs[H_G, u] = gc, gh
-            e = node_int[pred_row, u]
-            while e >= 0:
-                if _in_view(e, edge_int, visited, goal, visited_only, no_goal_out):
-                    p = edge_int[pred_other, e]
-                    s = cost[e] + gc
+            for k in range(first, last):
+                if (p_int[FLAGS, k] & mask) == want:
+                    p = p_int[NBR, k]
+                    s = p_cost[k] + gc
                     if _less(s, gh + 1, fs[F_RHS, p], hs[H_RHS, p]):
                         fs[F_RHS, p], hs[H_RHS, p] = s, gh + 1
-                        heap_c, heap_h, heap_n, size = _requeue(p, fs, hs, heap_c, heap_h,
-                                                                heap_n, size)
-                e = edge_int[pred_next, e]
+                        size = _requeue(p, fs, hs, heap, size)
         else:
             # underconsistent: the old g lost its support; raise it to inf, re-evaluate u
             # and the predecessors whose rhs rested on u
             fs[F_G, u], hs[H_G, u] = np.inf, 0
-            _, fs[F_RHS, u], hs[H_RHS, u] = lookahead(u, fs, hs, edge_int, node_int, cost,
-                                                      visited, goal, reverse, visited_only,
-                                                      no_goal_out)
-            heap_c, heap_h, heap_n, size = _requeue(u, fs, hs, heap_c, heap_h, heap_n, size)
-            e = node_int[pred_row, u]
-            while e >= 0:
-                if _in_view(e, edge_int, visited, goal, visited_only, no_goal_out):
-                    p = edge_int[pred_other, e]
-                    if fs[F_RHS, p] == cost[e] + old_gc and hs[H_RHS, p] == old_gh + 1:
+            _, fs[F_RHS, u], hs[H_RHS, u] = lookahead(u, fs, hs, node_int, s_int, s_cost,
+                                                      s_start, mask, want)
+            size = _requeue(u, fs, hs, heap, size)
+            for k in range(first, last):
+                if (p_int[FLAGS, k] & mask) == want:
+                    p = p_int[NBR, k]
+                    if fs[F_RHS, p] == p_cost[k] + old_gc and hs[H_RHS, p] == old_gh + 1:
                         _, fs[F_RHS, p], hs[H_RHS, p] = lookahead(
-                            p, fs, hs, edge_int, node_int, cost, visited, goal, reverse,
-                            visited_only, no_goal_out)
-                        heap_c, heap_h, heap_n, size = _requeue(p, fs, hs, heap_c, heap_h,
-                                                                heap_n, size)
-                e = edge_int[pred_next, e]
+                            p, fs, hs, node_int, s_int, s_cost, s_start, mask, want)
+                        size = _requeue(p, fs, hs, heap, size)
     return pops
