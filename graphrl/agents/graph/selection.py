@@ -6,6 +6,7 @@ edges of the θσ targets rooted at x, valued by their exit reward (§4.3).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -26,42 +27,63 @@ class Action:
     item: int | None = None   # exploration-queue item consumed by this action
 
 
+# a candidate action: (value, target, node, item), the fields of the Action it would be
+Option = tuple[float, np.ndarray, int | None, int | None]
+
+
 def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
                   queue: ExplorationQueue, planners: GraphPlanners, epsilon: float,
                   rng: np.random.Generator,
                   sample_new_node: Callable[[int], np.ndarray]) -> Action:
     """ε-greedy on V^exp over real out-edges and the exploration targets rooted at x."""
     g, q = graph, queue
-    options: list[tuple[float, Action]] = []
+    pos = g.positions
+    # an option is (value, target, node, item): what Action gets, built only for the one
+    # chosen (most options are discarded, and a dataclass per edge is the loop's cost)
+    options: list[Option] = []
     v_exp = planners.value_exp()
     for j, e in g.succ[x].items():
-        options.append((g.reward[e] + v_exp[j], Action(g.positions[j], node=j)))
+        options.append((g.reward[e] + v_exp[j], pos[j], j, None))
     for i in q.by_parent.get(x, ()):
         if q.active[i] and q.in_targets[i]:
             if q.kind[i] == NODE:
-                options.append((q.exit_value[i], Action(q.pos[i].copy(), item=i)))
+                options.append((q.exit_value[i], q.pos[i].copy(), None, i))
             else:
                 j = g.dst[int(q.edge[i])]
-                options.append((q.exit_value[i], Action(g.positions[j], node=j, item=i)))
+                options.append((q.exit_value[i], pos[j], j, i))
     delta = prior.controller.delta
 
-    def moves(o: tuple[float, Action]) -> bool:
+    def moves(o: Option) -> bool:
         # a target within δ of the actual state is "reached" without moving: a
         # zero-time transition that would let the agent cycle without the clock running
-        return np.isfinite(o[0]) and float(prior.distance(o[1].target, state)) > delta
+        return math.isfinite(o[0]) and float(prior.distance(o[1], state)) > delta
 
-    finite = [o for o in options if moves(o)]
-    if not finite:
+    best = _best_moving(options, moves)
+    if best is None:
         # no exploration target is reachable: follow the task policy instead
         v = planners.value(slice(None))
-        finite = [o for o in ((g.reward[e] + v[j], Action(g.positions[j], node=j))
-                              for j, e in g.succ[x].items()) if moves(o)]
-    if not finite:
+        options = [(g.reward[e] + v[j], pos[j], j, None) for j, e in g.succ[x].items()]
+        best = _best_moving(options, moves)
+    if best is None:
         # nothing known leads anywhere: step to a random neighbour state
         cand = sample_new_node(x)
         target = cand[0] if len(cand) else prior.start
         return Action(np.asarray(target, dtype=float))
     if rng.uniform() < epsilon:
-        return finite[int(rng.integers(len(finite)))][1]
-    best = int(np.argmax([o[0] for o in finite]))
-    return finite[best][1]
+        finite = [o for o in options if moves(o)]
+        best = finite[int(rng.integers(len(finite)))]
+    return Action(best[1], node=best[2], item=best[3])
+
+
+def _best_moving(options: list[Option], moves: Callable[[Option], bool]) -> Option | None:
+    """The first option of largest value among those that move (None if none does).
+
+    The same as argmax over ``[o for o in options if moves(o)]``, but the distance test in
+    ``moves`` runs only on the options tried best-first until one moves, not on all.
+    """
+    order = sorted((i for i, o in enumerate(options) if math.isfinite(o[0])),
+                   key=lambda i: (-options[i][0], i))
+    for i in order:
+        if moves(options[i]):
+            return options[i]
+    return None
