@@ -116,7 +116,7 @@ class GraphInsertion:
     def stale_exploration_edges(self, items: np.ndarray) -> np.ndarray:
         """Exploration edges already traversed, deleted, or no longer a shortcut."""
         g, q = self.graph, self.queue
-        path_value = self.planners.path_value
+        cost = self.planners.C.costs()  # path value c(x^S, ·) = -cost, read once per call
         stale = []
         for i in items:
             e = int(q.edge[i])
@@ -124,6 +124,6 @@ class GraphInsertion:
                 stale.append(i)
                 continue
             a, b = g.src[e], g.dst[e]
-            if path_value(a) + g.reward[e] <= path_value(b):
+            if -cost[a] + g.reward[e] <= -cost[b]:
                 stale.append(i)
         return np.asarray(stale, dtype=np.int64)

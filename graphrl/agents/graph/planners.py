@@ -103,7 +103,7 @@ class GraphPlanners:
         """
         g = self.graph
         c = self.C.costs()
-        goals = np.flatnonzero(g.in_goal)
+        goals = np.flatnonzero(g.arrays.goal[: g.n_nodes])
         goals = goals[np.isfinite(c[goals])]
         if not len(goals):
             return np.zeros(0, dtype=np.int64)
