@@ -53,8 +53,7 @@ class GraphPlanners:
         is_node = queue.kind == NODE
         for p in queue.take_changed():
             goal = 0.0 if self.graph.in_goal[p] else None
-            best_node = queue.best_exit(p, is_node)
-            best_exp = queue.best_exit(p, queue.in_targets)
+            best_node, best_exp = queue.best_exits(p, (is_node, queue.in_targets))
             self.V.set_exit(p, goal if goal is not None else _cost(best_node))
             # §4.4: V^exp has *only* the targets within θσ of σ_max as terminals
             self.V_exp.set_exit(p, _cost(best_exp))

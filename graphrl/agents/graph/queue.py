@@ -149,13 +149,18 @@ class ExplorationQueue:
 
     def best_exit(self, parent: int, mask: np.ndarray | None = None) -> float | None:
         """Best exit value among the parent's active items (optionally within `mask`)."""
+        return self.best_exits(parent, (mask,))[0]
+
+    def best_exits(self, parent: int,
+                   masks: tuple[np.ndarray | None, ...]) -> list[float | None]:
+        """`best_exit` for each mask, from one read of the parent's items."""
         items = np.asarray(self.by_parent.get(parent, ()), dtype=np.int64)
         if len(items):
             items = items[self.active[items]]
             self.by_parent[parent] = items.tolist()  # prune consumed items as we go
-            if mask is not None:
-                items = items[mask[items]]
-        if not len(items):
-            return None
-        best = items[np.argmax(self.exit_value[items])]
-        return float(self.exit_value[best])
+        best: list[float | None] = []
+        for mask in masks:
+            sel = items if mask is None or not len(items) else items[mask[items]]
+            best.append(float(self.exit_value[sel[np.argmax(self.exit_value[sel])]])
+                        if len(sel) else None)
+        return best
