@@ -60,9 +60,9 @@ class PrioritizedSweeping:
 
     The graph is an `EdgeArrays` owned by the caller, read through a view (``reverse``:
     successors along in-edges; ``visited_only``; ``no_goal_out``: no edge out of a goal
-    node; see `sweep_kernels`), so the planner never copies
-    edges and always sees the caller's current graph.  The work runs in compiled kernels
-    (`sweep_kernels`); this class holds the state arrays and the pending nodes.
+    node; see `sweep_kernels`), so the planner never copies edges and always sees the
+    caller's current graph.  The work runs in compiled kernels (`sweep_kernels`); this
+    class holds the state arrays and the pending nodes.
     """
 
     def __init__(self, graph: EdgeArrays, reverse: bool = False, visited_only: bool = False,

@@ -105,7 +105,8 @@ class ExplorationQueue:
     def take_changed(self) -> list[int]:
         """The parents whose exits must be re-set, in increasing order; forgets them.
 
-        The order matters: the planners' heaps break ties by insertion order.
+        Sorted so the order never depends on set iteration (the planners' results do not
+        depend on it: they only mark the nodes pending, see `PrioritizedSweeping`).
         """
         parents = sorted(self.changed)
         self.changed = set()
