@@ -15,7 +15,8 @@ Parts, each written to benchmarks/results/<part>.parquet and printed as a table:
 * scaling  time per replan and per step against the node count, on a graph grown the way
            the agent grows it (a new node next to an existing one unless one is nearer than
            a minimum spacing, joined both ways to its neighbours, a visited edge re-costed
-           each step), up to --max-nodes nodes, beside
+           each step, and V^exp's one target moving to the newest node), up to --max-nodes
+           nodes, beside
            a full recompute by scipy's Dijkstra on the same graph; the fitted exponents.
 
 A figure of the scaling part goes to benchmarks/results/scaling.png.
@@ -164,7 +165,6 @@ def bench_scaling(max_nodes: int, seed: int = 0) -> pd.DataFrame:
     # a candidate this near a node is rejected (the agent's var_σ > θexp_min test), which
     # caps the density at about one node per spacing², so the graph grows outwards
     spacing = 0.35 * radius
-    side = 1.2 * spacing * np.sqrt(max_nodes)
     graph = StateGraph(2, capacity=max_nodes + 16)
     planners = GraphPlanners(graph)
     cells: dict[tuple[int, int], list[int]] = defaultdict(list)  # neighbour search grid
@@ -172,31 +172,36 @@ def bench_scaling(max_nodes: int, seed: int = 0) -> pd.DataFrame:
     def add(x: np.ndarray, goal: bool) -> int:
         i = graph.add_node(x, goal)
         planners.add_node(i)
-        cells[tuple((x // radius).astype(int))].append(i)
+        cells[(int(x[0] // radius), int(x[1] // radius))].append(i)
         return i
 
-    def neighbours(x: np.ndarray) -> list[int]:
-        cx, cy = (x // radius).astype(int)
-        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in cells[(cx + dx, cy + dy)]]
-        pos = graph.positions
-        return [j for j in near if np.hypot(*(pos[j] - x)) <= radius]
+    def neighbours(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        cx, cy = int(x[0] // radius), int(x[1] // radius)
+        near = np.array([j for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                         for j in cells.get((cx + dx, cy + dy), ())], dtype=np.int64)
+        d = np.hypot(*(graph.positions[near] - x).T) if len(near) else np.zeros(0)
+        return near[d <= radius], d[d <= radius]
 
-    add(np.array([side * 0.95, side * 0.95]), True)  # grow from the goal: every value finite
+    add(np.zeros(2), True)  # grow from the goal, so every value is finite
     checkpoints = [n for n in (250, 500, 1000, 2000, 5000, 10000, 20000, 50000)
                    if n <= max_nodes]
-    window: list[tuple[float, float]] = []
+    window: list[tuple[float, float, float]] = []
     rows = []
+    target: list[int | None] = [None]
     while graph.n_nodes < max_nodes:
-        parent = int(rng.integers(graph.n_nodes))
-        angle, length = rng.uniform(0, 2 * np.pi), rng.uniform(0.3, 1.0) * radius
-        x = np.clip(graph.positions[parent] + length * np.array([np.cos(angle),
-                                                                 np.sin(angle)]), 0, side)
-        near = neighbours(x)
-        if any(np.hypot(*(graph.positions[j] - x)) < spacing for j in near):
+        # a candidate anywhere in the disk the nodes would fill at this density: the graph
+        # grows at its rim, as the agent's does towards unexplored space
+        # (2.5 spacing² per node keeps the disk well below random packing's jamming limit)
+        rim = spacing * np.sqrt(2.5 * graph.n_nodes / np.pi) + radius
+        angle, r = rng.uniform(0, 2 * np.pi), rim * np.sqrt(rng.uniform())
+        x = r * np.array([np.cos(angle), np.sin(angle)])
+        near, dist = neighbours(x)
+        if not len(near) or dist.min() < spacing:
             continue
+        near = near.tolist()
         t0 = time.perf_counter()
         i = add(x, False)
-        for j in near + [parent]:
+        for j in near:
             if j != i and graph.edge_id(i, j) is None:
                 cost = float(np.hypot(*(graph.positions[j] - x)))
                 for a, b in ((i, j), (j, i)):
@@ -207,10 +212,19 @@ def bench_scaling(max_nodes: int, seed: int = 0) -> pd.DataFrame:
         if graph.alive[e]:
             graph.observe_edge(e, graph.reward[e] * rng.uniform(1.0, 3.0))
             planners.edge_changed(graph.src[e], graph.dst[e], visited=True)
+        # V^exp's terminals are the θσ targets, which move as the graph grows: the new node
+        # becomes the only target, at an exit cost that makes it about as attractive as
+        # the goal, and the previous one stops being one
+        planners.V_exp.set_exit(i, float(np.hypot(*x)) * rng.uniform(0.0, 1.0))
+        if target[0] is not None:
+            planners.V_exp.set_exit(target[0], None)
+        target[0] = i
         t1 = time.perf_counter()
         planners.V.replan()
         t2 = time.perf_counter()
-        window.append((t2 - t1, t2 - t0))
+        planners.V_exp.replan()
+        t3 = time.perf_counter()
+        window.append((t2 - t1, t3 - t0, t3 - t2))
         if graph.n_nodes in checkpoints:
             n = graph.n_nodes
             live = graph.live_edges()
@@ -228,6 +242,7 @@ def bench_scaling(max_nodes: int, seed: int = 0) -> pd.DataFrame:
             rows.append({"nodes": n, "edges": len(live),
                          "replan_ms": 1000 * float(np.mean(recent[:, 0])),
                          "replan_median_ms": 1000 * float(np.median(recent[:, 0])),
+                         "replan_exp_ms": 1000 * float(np.mean(recent[:, 2])),
                          "step_ms": 1000 * float(np.mean(recent[:, 1])),
                          "dijkstra_ms": 1000 * t_full})
     return pd.DataFrame(rows)
@@ -243,7 +258,9 @@ def scaling_figure(df: pd.DataFrame, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    for col, label in (("replan_ms", "incremental replan"), ("step_ms", "step (insert + replan)"),
+    for col, label in (("replan_ms", "incremental replan, V"),
+                       ("replan_exp_ms", "incremental replan, V^exp (moving target)"),
+                       ("step_ms", "step (insert + both replans)"),
                        ("dijkstra_ms", "full Dijkstra (scipy)")):
         slope = exponent(df.nodes, df[col])
         ax.loglog(df.nodes, df[col], "o-", label=f"{label}, slope {slope:.2f}")
@@ -282,9 +299,10 @@ def main() -> None:
         scaling_figure(df, RESULTS / "scaling.png")
         print("\n## scaling (mean over the last steps before each size)\n")
         print(df.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
-        fits = {c: exponent(df.nodes, df[c]) for c in ("replan_ms", "step_ms", "dijkstra_ms")}
-        print(f"\nexponents: replan {fits['replan_ms']:.2f}, step {fits['step_ms']:.2f}, "
-              f"Dijkstra {fits['dijkstra_ms']:.2f}")
+        cols = ("replan_ms", "replan_exp_ms", "step_ms", "dijkstra_ms")
+        fits = {c: exponent(df.nodes, df[c]) for c in cols}
+        print("\nexponents (time ~ nodes^k): " + ", ".join(f"{c} {k:.2f}"
+                                                         for c, k in fits.items()))
     if args.only in (None, "phases"):
         df = bench_phases()
         write(df, "phases")
