@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from graphrl.params import one_of, positive, vector
 from graphrl.tasks.base import HiddenEnvironment
 from graphrl.tasks.goals import GoalParams
+from graphrl.tasks.kernels import puddle_hold
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,8 @@ class PuddleWorld(HiddenEnvironment):
     puddles: tuple[Puddle, ...]
     penalty: float
     combine: str
+    # the puddles as arrays for the compiled hold: a, b - a, (b - a) @ (b - a), radius
+    _capsules: tuple[np.ndarray, ...] | None = field(default=None, init=False, repr=False)
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return puddle_cost_rate(points, self.puddles, self.penalty, self.combine)
@@ -92,3 +95,21 @@ class PuddleWorld(HiddenEnvironment):
     def advance(self, x: np.ndarray, u: np.ndarray, taus: np.ndarray) -> np.ndarray:
         # clipping a straight motion to a box is exactly sliding along its walls
         return np.clip(x + taus[:, None] * u, self.lo, self.hi)
+
+    def hold(self, u: np.ndarray, dt: float) -> float:
+        # the base class's hold with `advance` and `cost_rate` above, compiled: the same
+        # float operations (graphrl/tasks/kernels.py), without numpy's per-call overhead
+        if self._capsules is None:
+            ab = [np.asarray(p.b, float) - np.asarray(p.a, float) for p in self.puddles]
+            self._capsules = (
+                np.array([p.a for p in self.puddles], dtype=float).reshape(-1, 2),
+                np.array(ab, dtype=float).reshape(-1, 2),
+                np.array([float(v @ v) for v in ab]),
+                np.array([p.radius for p in self.puddles], dtype=float))
+        state, reward = puddle_hold(np.asarray(self.state, dtype=float),
+                                    np.asarray(u, dtype=float), float(dt), self.substep,
+                                    np.asarray(self.lo, dtype=float),
+                                    np.asarray(self.hi, dtype=float), *self._capsules,
+                                    float(self.penalty), self.combine == "max")
+        self.state = state
+        return float(reward)

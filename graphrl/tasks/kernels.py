@@ -1,0 +1,167 @@
+"""Compiled kernels of the hidden environments' integration (numba), bit-identical to numpy.
+
+Each kernel repeats, operation by operation, the float arithmetic numpy performs for the
+reference code in `puddle.py` / `base.py` (on this machine's numpy and OpenBLAS, checked on
+millions of random inputs, see tests/test_env_kernels.py):
+
+* ``v @ v`` / ``np.linalg.norm(v)`` of a 1-D vector is OpenBLAS ``ddot``: a forward chain
+  of fused multiply-adds, ``fma(v[i], v[i], s)`` from ``s = 0`` (`dot_fma`).
+* ``(n, 2) @ (2,)`` with n >= 2 is ``dgemv``: ``fma(D[i, 0], w[0], D[i, 1] * w[1])``.
+* ``np.linalg.norm(X, axis=-1)`` is ``sqrt`` of the plain (unfused) sum of squares.
+* ``np.sum`` of a contiguous 1-D array is numpy's pairwise sum (`pairwise_sum`).
+* elementwise +, -, *, /, min, max, sqrt are IEEE operations; numba emits no FMA
+  contraction without ``fastmath``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def fma(typingctx, a, b, c):  # noqa: ARG001 (numba's intrinsic signature)
+    """a * b + c with a single rounding (llvm.fma.f64), as OpenBLAS's kernels compute it."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):  # noqa: ARG001
+        return builder.fma(*args)
+
+    return sig, codegen
+
+
+@njit(cache=True, inline="always")
+def dot_fma2(x0: float, x1: float) -> float:
+    """``v @ v`` of v = (x0, x1), as ddot forms it."""
+    return fma(x1, x1, fma(x0, x0, 0.0))
+
+
+@njit(cache=True)
+def _pairwise_block(a, lo: int, n: int) -> float:
+    """numpy's pairwise sum of a[lo:lo+n] for n <= 128: eight running sums, then the rest."""
+    if n < 8:
+        res = -0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - (n % 8):
+        r0 += a[lo + i]
+        r1 += a[lo + i + 1]
+        r2 += a[lo + i + 2]
+        r3 += a[lo + i + 3]
+        r4 += a[lo + i + 4]
+        r5 += a[lo + i + 5]
+        r6 += a[lo + i + 6]
+        r7 += a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def pairwise_sum(a, lo: int, n: int) -> float:
+    """numpy's pairwise summation of a[lo:lo+n] (``np.sum`` of a contiguous float64 array).
+
+    numpy recurses: sum(n) = sum(n2) + sum(n - n2), n2 = n // 2 rounded down to a multiple
+    of 8, down to blocks of <= 128. The same tree is walked here with an explicit stack
+    (numba's on-disk cache cannot hold a recursive function).
+    """
+    if n <= 128:
+        return _pairwise_block(a, lo, n)
+    f_lo = np.empty(64, dtype=np.int64)
+    f_n = np.empty(64, dtype=np.int64)
+    f_left = np.empty(64)
+    f_stage = np.empty(64, dtype=np.int64)  # 0: left half pending, 1: right half pending
+    top = 0
+    f_lo[0], f_n[0], f_stage[0] = lo, n, 0
+    while True:
+        if f_n[top] <= 128:  # a leaf: its value goes up the stack
+            val = _pairwise_block(a, f_lo[top], f_n[top])
+            top -= 1
+            while top >= 0 and f_stage[top] == 1:
+                val = f_left[top] + val
+                top -= 1
+            if top < 0:
+                return val
+            f_left[top] = val  # the left half is done: now the right half
+            f_stage[top] = 1
+            n2 = f_n[top] // 2
+            n2 -= n2 % 8
+            top += 1
+            f_lo[top], f_n[top], f_stage[top] = f_lo[top - 1] + n2, f_n[top - 1] - n2, 0
+        else:  # split: the left half first
+            n2 = f_n[top] // 2
+            n2 -= n2 % 8
+            top += 1
+            f_lo[top], f_n[top], f_stage[top] = f_lo[top - 1], n2, 0
+
+
+@njit(cache=True)
+def substep_times(dt: float, n: int):
+    """``np.linspace(0.0, dt, n + 1)``: i * (dt / n), the last one exactly dt."""
+    taus = np.empty(n + 1)
+    step = dt / n
+    for i in range(n + 1):
+        taus[i] = i * step if step != 0.0 else (i / n) * dt
+    taus[n] = dt
+    return taus
+
+
+@njit(cache=True)
+def puddle_hold(x, u, dt: float, substep: float, lo, hi, pa, pab, pdenom, pradius,
+                penalty: float, combine_max: bool):
+    """`HiddenEnvironment.hold` in the puddle world: the end state and the reward.
+
+    x, u, lo, hi (2,); puddle k is the capsule a = pa[k], b - a = pab[k] (denom = its
+    ``ab @ ab``) of radius pradius[k]. Same operations as `PuddleWorld.advance` and
+    `puddle_cost_rate` on the sub-step path, then the trapezoid rule of `hold`.
+    """
+    speed = math.sqrt(dot_fma2(u[0], u[1]))
+    n = max(1, int(math.ceil(dt * max(speed, 1e-12) / substep)))
+    taus = substep_times(dt, n)
+    m = n + 1
+    px = np.empty(m)
+    py = np.empty(m)
+    for i in range(m):
+        px[i] = min(max(x[0] + taus[i] * u[0], lo[0]), hi[0])
+        py[i] = min(max(x[1] + taus[i] * u[1], lo[1]), hi[1])
+    cost = np.empty(m)
+    n_puddles = pa.shape[0]
+    for i in range(m):
+        combined = 0.0
+        for k in range(n_puddles):
+            a0, a1 = pa[k, 0], pa[k, 1]
+            ab0, ab1 = pab[k, 0], pab[k, 1]
+            if pdenom[k] == 0.0:
+                t = 0.0
+            else:
+                d0, d1 = px[i] - a0, py[i] - a1
+                # (points - a) @ ab: dgemv for >= 2 points (a path always has >= 2)
+                t = min(max(fma(d0, ab0, d1 * ab1) / pdenom[k], 0.0), 1.0)
+            e0 = px[i] - (a0 + t * ab0)
+            e1 = py[i] - (a1 + t * ab1)
+            depth = max(0.0, pradius[k] - math.sqrt(e0 * e0 + e1 * e1))
+            if k == 0:
+                combined = depth
+            elif combine_max:
+                combined = max(combined, depth)
+            else:
+                combined = combined + depth
+        cost[i] = 1.0 + penalty * combined if n_puddles else 1.0
+    pair = np.empty(n)
+    for i in range(n):
+        pair[i] = cost[i + 1] + cost[i]
+    reward = -(pairwise_sum(pair, 0, n) * (dt / n) / 2)
+    end = np.empty(2)
+    end[0] = px[n]
+    end[1] = py[n]
+    return end, reward

@@ -1,0 +1,46 @@
+"""The compiled environment kernels give the numpy reference's floats bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graphrl.tasks.base import HiddenEnvironment
+from graphrl.tasks.kernels import pairwise_sum
+from graphrl.tasks.puddle import Puddle, PuddleWorld
+
+
+def _world(combine: str, puddles: tuple[Puddle, ...]) -> PuddleWorld:
+    return PuddleWorld(start=np.array([0.25, 0.6]), rng=np.random.default_rng(0),
+                       lo=np.zeros(2), hi=np.ones(2), puddles=puddles, penalty=400.0,
+                       combine=combine)
+
+
+CLASSIC = (Puddle(np.array([0.10, 0.75]), np.array([0.45, 0.75]), 0.1),
+           Puddle(np.array([0.45, 0.40]), np.array([0.45, 0.80]), 0.1))
+SLANTED = (Puddle(np.array([0.2, 0.3]), np.array([0.7, 0.55]), 0.15),
+           Puddle(np.array([0.6, 0.6]), np.array([0.6, 0.6]), 0.2),  # a disk (a = b)
+           Puddle(np.array([0.1, 0.9]), np.array([0.8, 0.2]), 0.05))
+
+
+@pytest.mark.parametrize("combine", ["max", "sum"])
+@pytest.mark.parametrize("puddles", [CLASSIC, SLANTED, ()])
+def test_puddle_hold_is_bit_identical(combine: str, puddles: tuple[Puddle, ...]) -> None:
+    rng = np.random.default_rng(1)
+    fast, ref = _world(combine, puddles), _world(combine, puddles)
+    for _ in range(3000):
+        x = rng.uniform(-0.05, 1.05, 2).clip(0, 1)
+        u = rng.normal(size=2) * rng.choice([0.0, 0.3, 1.0, 2.5])
+        dt = float(rng.choice([0.05, rng.uniform(1e-4, 0.05), rng.uniform(0.05, 0.3)]))
+        fast.state, ref.state = x.copy(), x.copy()
+        r_fast = fast.hold(u, dt)
+        r_ref = HiddenEnvironment.hold(ref, u, dt)
+        assert r_fast == r_ref
+        assert np.array_equal(fast.state, ref.state)
+
+
+def test_pairwise_sum_is_numpy_sum() -> None:
+    rng = np.random.default_rng(2)
+    for _ in range(3000):
+        a = rng.uniform(1, 400, int(rng.integers(1, 3000))) * rng.choice([1, 1e-3, 1e5])
+        assert pairwise_sum(a, 0, len(a)) == np.sum(a)
