@@ -228,8 +228,14 @@ class TipDisk(GoalRegion):
     def sample_distance(self, x: np.ndarray) -> np.ndarray:
         """Joint-space distance to the nearest boundary sample (at least the true distance)."""
         x = np.asarray(x, dtype=float)
-        tree, _, _ = self._boundary(0.0)
-        return tree.query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
+        key = "distance_tree"
+        if key not in self._samples:
+            # the same points in a tree built by plain median splits without node
+            # compaction: nearest distances are the same floats (each is the exact minimum
+            # of the same point-to-sample distances), queried ~4x faster on this sample
+            _, q, _ = self._boundary(0.0)
+            self._samples[key] = cKDTree(q, compact_nodes=False, balanced_tree=False)
+        return self._samples[key].query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
 
     def distance(self, x: np.ndarray) -> np.ndarray:
         _, _, spacing = self._boundary(0.0)

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial import cKDTree
 
+from graphrl.agents.common import neighbours
 from graphrl.agents.common.edge_arrays import EdgeArrays
 
 
@@ -13,8 +16,9 @@ class StateGraph:
 
     Adjacency is kept as per-node dicts (O(1) edge lookup while the graph grows) and
     mirrored, with each edge's cost (-reward) and visited flag, in `arrays` (an
-    `EdgeArrays`, the same edges in the same order) for the compiled planners; the kd-tree
-    over node coordinates is rebuilt lazily, only when a query follows an insertion.
+    `EdgeArrays`, the same edges in the same order) for the compiled planners. Node queries
+    scan the coordinates in compiled code; a kd-tree is built (lazily, once per insertion at
+    most) only for the rare query whose answer hangs on a near-tie.
     """
 
     def __init__(self, dim: int, capacity: int = 1024) -> None:
@@ -92,17 +96,40 @@ class StateGraph:
             self._tree = cKDTree(self.positions)
         return self._tree
 
+    # The queries scan all nodes in compiled code (`neighbours`), which answers as the
+    # kd-tree does unless a near-tie makes the answer hang on the last bit of a distance;
+    # only then is the kd-tree built and asked (see graphrl/agents/common/neighbours.py).
     def within(self, x: np.ndarray, radius: float) -> list[int]:
-        return sorted(self._kdtree().query_ball_point(x, radius))
+        idx, ambiguous = neighbours.within(self.positions, np.asarray(x, dtype=float),
+                                           float(radius))
+        if ambiguous:
+            return sorted(self._kdtree().query_ball_point(x, radius))
+        return idx.tolist()
 
     def nearest(self, x: np.ndarray) -> tuple[int, float]:
-        d, i = self._kdtree().query(x)
-        return int(i), float(d)
+        x = np.asarray(x, dtype=float)
+        idx, ambiguous = neighbours.k_nearest(self.positions, x[None], 1)
+        if ambiguous:
+            d, i = self._kdtree().query(x)
+            return int(i), float(d)
+        i = int(idx[0, 0])
+        # cKDTree's distance is the square root of the same sum of squared differences
+        return i, math.sqrt(float(neighbours.sq_dist(self.positions[i:i + 1], x)[0]))
 
     def k_nearest(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         k = min(k, self.n_nodes)
-        d, i = self._kdtree().query(points, k=k)
-        return np.asarray(d).reshape(len(points), k), np.asarray(i).reshape(len(points), k)
+        points = np.asarray(points, dtype=float)
+        idx, ambiguous = neighbours.k_nearest(self.positions, points, k)
+        if ambiguous:
+            d, i = self._kdtree().query(points, k=k)
+            return np.asarray(d).reshape(len(points), k), np.asarray(i).reshape(len(points), k)
+        diff = self.positions[idx] - points[:, None, :]
+        # the kd-tree's distances: square roots of the sums of squared differences, in
+        # coordinate order (the same floats, see neighbours.py)
+        sq = diff[..., 0] * diff[..., 0]
+        for j in range(1, self.dim):
+            sq = sq + diff[..., j] * diff[..., j]
+        return np.sqrt(sq), idx
 
     def live_edges(self) -> np.ndarray:
         return np.flatnonzero(np.asarray(self.alive, dtype=bool))
