@@ -44,3 +44,13 @@ def test_pairwise_sum_is_numpy_sum() -> None:
     for _ in range(3000):
         a = rng.uniform(1, 400, int(rng.integers(1, 3000))) * rng.choice([1, 1e-3, 1e5])
         assert pairwise_sum(a, 0, len(a)) == np.sum(a)
+
+
+def test_norm_helpers_are_numpy_norms() -> None:
+    from graphrl.tasks.base import row_norms, vector_norm
+
+    rng = np.random.default_rng(3)
+    for d in (2, 3):
+        for v in rng.normal(size=(20000, d)) * rng.uniform(0, 5, size=(20000, 1)):
+            assert vector_norm(v) == np.linalg.norm(v)
+            assert row_norms(v) == np.linalg.norm(v, axis=-1)

@@ -8,6 +8,7 @@ reward function.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -15,6 +16,26 @@ import numpy as np
 
 from graphrl.params import ConfigError, at_least, positive
 from graphrl.tasks.goals import GoalRegion
+
+
+def vector_norm(v: np.ndarray) -> float:
+    """``np.linalg.norm(v)`` of a 1-D float vector, without its per-call overhead.
+
+    numpy computes it as ``sqrt(v.dot(v))`` (a BLAS dot); so does this.
+    """
+    return math.sqrt(v.dot(v))
+
+
+def row_norms(v: np.ndarray) -> np.ndarray | np.float64:
+    """``np.linalg.norm(v, axis=-1)`` of a float array: sqrt of the sum of squares along the
+    last axis. A 1-D vector's sum is added up coordinate by coordinate in Python floats,
+    the order numpy's reduction of fewer than 8 numbers uses."""
+    if v.ndim == 1 and len(v) < 8:
+        s = -0.0
+        for c in v.tolist():
+            s += c * c
+        return np.float64(math.sqrt(s))
+    return np.linalg.norm(v, axis=-1)
 
 
 @dataclass(frozen=True)
@@ -82,7 +103,7 @@ class StraightLineController:
     timeout_extra: float = 0.05
 
     def planned_duration(self, x: np.ndarray, target: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(np.asarray(target) - np.asarray(x), axis=-1) / self.v_max
+        return row_norms(np.asarray(target, dtype=float) - np.asarray(x, dtype=float)) / self.v_max
 
     def timeout(self, planned: float) -> float:
         return self.timeout_factor * planned + self.timeout_extra
@@ -92,13 +113,13 @@ class StraightLineController:
         """Velocity to hold over the next interval of length dt."""
         origin = x if self.feedback else x_start
         aim = target - origin
-        dist = float(np.linalg.norm(aim))
+        dist = vector_norm(aim)
         if dist == 0.0:
             return np.zeros_like(aim)
         speed = self.v_max
         if self.feedback:
             # land on x' instead of overshooting it in the last interval
-            speed = min(self.v_max, float(np.linalg.norm(target - x)) / dt)
+            speed = min(self.v_max, vector_norm(target - x) / dt)
         return aim * (speed / dist)
 
 
@@ -123,7 +144,7 @@ class Prior:
     @staticmethod
     def distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The task's metric (Euclidean for every task here)."""
-        return np.linalg.norm(np.asarray(a) - np.asarray(b), axis=-1)
+        return row_norms(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))
 
     @staticmethod
     def local_model(x: np.ndarray, u: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -190,7 +211,7 @@ class HiddenEnvironment:
 
     def hold(self, u: np.ndarray, dt: float) -> float:
         """Hold u for dt seconds from the current state; returns the reward."""
-        speed = float(np.linalg.norm(u))
+        speed = vector_norm(u)
         n = max(1, int(np.ceil(dt * max(speed, 1e-12) / self.substep)))
         taus = np.linspace(0.0, dt, n + 1)
         path = self.advance(self.state, u, taus)
@@ -205,7 +226,7 @@ class HiddenEnvironment:
     def execute(self, controller: StraightLineController, target: np.ndarray,
                 time_limit: float | None = None) -> Transition:
         x_start = self.state.copy()
-        if np.linalg.norm(x_start - target) <= controller.delta:
+        if vector_norm(x_start - target) <= controller.delta:
             return Transition(x_start, 0.0, 0.0)
         planned = float(controller.planned_duration(x_start, target))
         timeout = controller.timeout(planned)
@@ -226,10 +247,10 @@ class HiddenEnvironment:
             dt = min(dt, timeout - t)
             u = controller.command(self.state, x_start, target, dt)
             if self.velocity_noise > 0.0:
-                u = u + self.rng.normal(0.0, self.velocity_noise * np.linalg.norm(u), u.shape)
+                u = u + self.rng.normal(0.0, self.velocity_noise * vector_norm(u), u.shape)
             reward += self.hold(u, dt)
             t += dt
             steps += 1
-            if np.linalg.norm(self.state - target) <= controller.delta:
+            if vector_norm(self.state - target) <= controller.delta:
                 break
         return Transition(self.state.copy(), reward, t)
