@@ -99,6 +99,9 @@ class PuddleWorld(HiddenEnvironment):
     def hold(self, u: np.ndarray, dt: float) -> float:
         # the base class's hold with `advance` and `cost_rate` above, compiled: the same
         # float operations (graphrl/tasks/kernels.py), without numpy's per-call overhead
+        cls = type(self)
+        if cls.advance is not PuddleWorld.advance or cls.cost_rate is not PuddleWorld.cost_rate:
+            return super().hold(u, dt)  # a subclass with other dynamics or costs
         if self._capsules is None:
             ab = [np.asarray(p.b, float) - np.asarray(p.a, float) for p in self.puddles]
             self._capsules = (

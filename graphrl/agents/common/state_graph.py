@@ -116,6 +116,16 @@ class StateGraph:
         # cKDTree's distance is the square root of the same sum of squared differences
         return i, math.sqrt(float(neighbours.sq_dist(self.positions[i:i + 1], x)[0]))
 
+    def k_nearest_ids(self, points: np.ndarray, k: int) -> np.ndarray:
+        """The indices of `k_nearest`, without their distances."""
+        k = min(k, self.n_nodes)
+        points = np.asarray(points, dtype=float)
+        idx, ambiguous = neighbours.k_nearest(self.positions, points, k)
+        if ambiguous:
+            _, i = self._kdtree().query(points, k=k)
+            return np.asarray(i).reshape(len(points), k)
+        return idx
+
     def k_nearest(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         k = min(k, self.n_nodes)
         points = np.asarray(points, dtype=float)

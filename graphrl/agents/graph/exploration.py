@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Protocol
 
 import numpy as np
+from numpy.linalg import _umath_linalg  # np.linalg.solve's gufunc
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.tasks.base import Prior
@@ -39,13 +41,36 @@ def local_gp(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
     """
     diff = train_x[:, :, None, :] - train_x[:, None, :, :]
     gram = se_kernel(np.einsum("mijd,mijd->mij", diff, diff), beta)
-    gram += noise * np.eye(train_x.shape[1])
+    gram += _noise_diagonal(noise, train_x.shape[1])
     k_star = se_kernel(np.sum((train_x - query[:, None, :]) ** 2, axis=-1), beta)
-    rhs = np.stack([train_y - prior_train, k_star], axis=-1)
-    sol = np.linalg.solve(gram, rhs)  # (m, k, 2)
+    # np.stack([train_y - prior_train, k_star], axis=-1), filled in place
+    rhs = np.empty(k_star.shape + (2,))
+    np.subtract(train_y, prior_train, out=rhs[..., 0])
+    rhs[..., 1] = k_star
+    sol = _solve(gram, rhs)  # (m, k, 2)
     mean = prior_query + np.einsum("mk,mk->m", k_star, sol[..., 0])
     var = 1.0 - np.einsum("mk,mk->m", k_star, sol[..., 1])
     return GPPrediction(mean=mean, var=np.maximum(var, 0.0))
+
+
+@lru_cache(maxsize=16)
+def _noise_diagonal(noise: float, k: int) -> np.ndarray:
+    """noise * I, built once per size (read-only: it is shared)."""
+    out = noise * np.eye(k)
+    out.flags.writeable = False
+    return out
+
+
+def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """np.linalg.solve of stacked float64 systems (m, k, k) x (m, k, 2): the same LAPACK
+    gufunc and error handling, without the wrapper's type and shape checks."""
+    with np.errstate(call=_singular, invalid="call", over="ignore", divide="ignore",
+                     under="ignore"):
+        return _umath_linalg.solve(a, b, signature="dd->d")
+
+
+def _singular(err: str, flag: int) -> None:
+    raise np.linalg.LinAlgError("Singular matrix")
 
 
 class VarianceRule(Protocol):
@@ -89,7 +114,7 @@ class ExplorationScorer:
     def gp_predict(self, points: np.ndarray) -> GPPrediction:
         """V̂ posterior from the task values V of the nearest nodes (local GP)."""
         g = self.graph
-        _, idx = g.k_nearest(points, self.gp_neighbours)
+        idx = g.k_nearest_ids(points, self.gp_neighbours)
         train_x = g.positions[idx]
         prior_train = self._node_v_hat[idx]
         train_y = self.value(idx)
