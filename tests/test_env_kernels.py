@@ -54,3 +54,21 @@ def test_norm_helpers_are_numpy_norms() -> None:
         for v in rng.normal(size=(20000, d)) * rng.uniform(0, 5, size=(20000, 1)):
             assert vector_norm(v) == np.linalg.norm(v)
             assert row_norms(v) == np.linalg.norm(v, axis=-1)
+
+
+def test_arm_hold_is_bit_identical(compose_cfg) -> None:
+    from graphrl.app.main import build_run_task
+
+    task = build_run_task(compose_cfg("task=arm3"), label="arm3")
+    fast, ref = task.make_world(np.random.default_rng(0)), task.make_world(np.random.default_rng(0))
+    rng = np.random.default_rng(5)
+    blocked = 0
+    for _ in range(3000):
+        x = rng.uniform(fast.lo, fast.hi)
+        u = rng.normal(size=3) * rng.choice([0.0, 0.3, 1.0, 3.0])
+        dt = float(rng.choice([0.05, rng.uniform(1e-4, 0.05), rng.uniform(0.05, 0.4)]))
+        fast.state, ref.state = x.copy(), x.copy()
+        assert fast.hold(u, dt) == HiddenEnvironment.hold(ref, u, dt)
+        assert np.array_equal(fast.state, ref.state)
+        blocked += not np.array_equal(ref.state, np.clip(x + dt * u, ref.lo, ref.hi))
+    assert blocked > 100  # the collision branch was exercised

@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 from graphrl.params import ConfigError, positive, vector
 from graphrl.tasks.base import HiddenEnvironment
 from graphrl.tasks.goals import GoalRegion
+from graphrl.tasks.kernels import arm_path, arm_path_reward
 
 
 @dataclass(frozen=True)
@@ -270,6 +271,8 @@ class ArmWorld(HiddenEnvironment):
     neutral: np.ndarray
     support: np.ndarray
     weight: float
+    # the constants of the compiled hold, built on first use
+    _consts: tuple | None = field(default=None, init=False, repr=False)
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return stability_cost_rate(points, self.body, self.neutral, self.support, self.weight)
@@ -284,3 +287,27 @@ class ArmWorld(HiddenEnvironment):
             first = int(np.argmax(hit))
             path[first:] = path[max(first - 1, 0)]
         return path
+
+    def hold(self, u: np.ndarray, dt: float) -> float:
+        # the base class's hold with `advance` and `cost_rate` above, compiled except for
+        # cos and sin (numpy's): the same float operations (graphrl/tasks/kernels.py)
+        cls = type(self)
+        if cls.advance is not ArmWorld.advance or cls.cost_rate is not ArmWorld.cost_rate:
+            return super().hold(u, dt)  # a subclass with other dynamics or costs
+        if self._consts is None:
+            masses = np.asarray(self.body.masses, dtype=float)
+            self._consts = (np.asarray(self.body.lengths, dtype=float), masses,
+                            float(self.body.body_mass + masses.sum()),
+                            np.asarray(self.obstacles.lo, dtype=float).reshape(-1, 2),
+                            np.asarray(self.obstacles.hi, dtype=float).reshape(-1, 2),
+                            np.asarray(self.neutral, dtype=float),
+                            np.asarray(self.support - self.neutral, dtype=float),
+                            float(self.weight))
+        path, angles = arm_path(np.asarray(self.state, dtype=float),
+                                np.asarray(u, dtype=float), float(dt), self.substep,
+                                np.asarray(self.lo, dtype=float),
+                                np.asarray(self.hi, dtype=float))
+        state, reward = arm_path_reward(path, np.cos(angles), np.sin(angles), *self._consts,
+                                        float(dt))
+        self.state = state
+        return float(reward)

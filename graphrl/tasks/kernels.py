@@ -165,3 +165,112 @@ def puddle_hold(x, u, dt: float, substep: float, lo, hi, pa, pab, pdenom, pradiu
     end[0] = px[n]
     end[1] = py[n]
     return end, reward
+
+
+# the arm --------------------------------------------------------------------------------------
+# np.cos / np.sin stay in numpy (its SIMD versions may differ from libm in the last bit);
+# the arm's hold is: `arm_path` (the joint path and absolute link angles), numpy's cos and
+# sin of the angles, then `arm_path_reward` (forward kinematics, collisions, stability).
+
+@njit(cache=True)
+def arm_path(x, u, dt: float, substep: float, lo, hi):
+    """The sub-step path of `HiddenEnvironment.hold` (clipped to the joint limits) and
+    ``np.cumsum(path, axis=-1)``, the absolute link angles `joint_positions` takes cos of."""
+    s = 0.0
+    for j in range(x.shape[0]):
+        s = fma(u[j], u[j], s)
+    n = max(1, int(math.ceil(dt * max(math.sqrt(s), 1e-12) / substep)))
+    taus = substep_times(dt, n)
+    m, d = n + 1, x.shape[0]
+    path = np.empty((m, d))
+    angles = np.empty((m, d))
+    for i in range(m):
+        acc = 0.0
+        for j in range(d):
+            path[i, j] = min(max(x[j] + taus[i] * u[j], lo[j]), hi[j])
+            acc = path[i, j] if j == 0 else acc + path[i, j]
+            angles[i, j] = acc
+    return path, angles
+
+
+@njit(cache=True)
+def _arm_points(cos, sin, i, lengths, pts):
+    # joint_positions: shoulder at the origin, then the running sum of the link vectors
+    pts[0, 0], pts[0, 1] = 0.0, 0.0
+    for j in range(3):
+        pts[j + 1, 0] = lengths[j] * cos[i, j] if j == 0 else pts[j, 0] + lengths[j] * cos[i, j]
+        pts[j + 1, 1] = lengths[j] * sin[i, j] if j == 0 else pts[j, 1] + lengths[j] * sin[i, j]
+
+
+@njit(cache=True)
+def _meets(pts, rect_lo, rect_hi) -> bool:
+    """`segments_meet_rectangles` of the three links, any rectangle (Liang-Barsky)."""
+    for seg in range(3):
+        for r in range(rect_lo.shape[0]):
+            enter, leave = -np.inf, np.inf
+            for c in range(2):
+                a, b = pts[seg, c], pts[seg + 1, c]
+                d = b - a
+                lo, hi = rect_lo[r, c], rect_hi[r, c]
+                if d == 0:
+                    inside = a >= lo and a <= hi
+                    te = -np.inf if inside else np.inf
+                    tx = np.inf if inside else -np.inf
+                else:
+                    t1, t2 = (lo - a) / d, (hi - a) / d
+                    te, tx = min(t1, t2), max(t1, t2)
+                enter = te if c == 0 else max(enter, te)
+                leave = tx if c == 0 else min(leave, tx)
+            if max(enter, 0.0) <= min(leave, 1.0):
+                return True
+    return False
+
+
+@njit(cache=True)
+def arm_path_reward(path, cos, sin, lengths, masses, total_mass: float, rect_lo, rect_hi,
+                    neutral, span, weight: float, dt: float):
+    """`ArmWorld.advance` after the path (stop at the last free configuration before the
+    first colliding one) and the trapezoid rule over `stability_cost_rate`; returns the end
+    state and the reward. ``span`` is support - neutral, ``total_mass`` body + links."""
+    m = path.shape[0]
+    n = m - 1
+    pts = np.empty((4, 2))
+    cost = np.empty(m)
+    stop = m  # rows from here on repeat the configuration before the first collision
+    for i in range(m):
+        _arm_points(cos, sin, i, lengths, pts)
+        if rect_lo.shape[0] and _meets(pts, rect_lo, rect_hi):
+            stop = i
+            break
+        s = 0.0
+        for c in range(2):
+            # centre_of_mass: the links' midpoints weighted by their masses, in link order
+            com = 0.0
+            for j in range(3):
+                mid = (pts[j, c] + pts[j + 1, c]) / 2
+                com = masses[j] * mid if j == 0 else com + masses[j] * mid
+            excess = max(0.0, abs(com / total_mass) - neutral[c]) / span[c]
+            s = excess * excess if c == 0 else s + excess * excess
+        cost[i] = 1.0 + weight * s
+    end = path[m - 1].copy()
+    if stop < m:
+        keep = max(stop - 1, 0)
+        if stop == 0:
+            # colliding at once: the whole interval is spent at the first configuration
+            # (its cost is computed as for any free one)
+            s = 0.0
+            for c in range(2):
+                com = 0.0
+                for j in range(3):
+                    mid = (pts[j, c] + pts[j + 1, c]) / 2
+                    com = masses[j] * mid if j == 0 else com + masses[j] * mid
+                excess = max(0.0, abs(com / total_mass) - neutral[c]) / span[c]
+                s = excess * excess if c == 0 else s + excess * excess
+            cost[0] = 1.0 + weight * s
+        for i in range(stop, m):
+            cost[i] = cost[keep]
+        end = path[keep].copy()
+    pair = np.empty(n)
+    for i in range(n):
+        pair[i] = cost[i + 1] + cost[i]
+    return end, -(pairwise_sum(pair, 0, n) * (dt / n) / 2)
