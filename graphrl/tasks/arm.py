@@ -228,7 +228,7 @@ class TipDisk(GoalRegion):
 
     def sample_distance(self, x: np.ndarray) -> np.ndarray:
         """Joint-space distance to the nearest boundary sample (at least the true distance)."""
-        x = np.asarray(x, dtype=float)
+        x = np.ascontiguousarray(x, dtype=float)
         key = "distance_tree"
         if key not in self._samples:
             # the same points in a tree built by plain median splits without node
@@ -236,7 +236,16 @@ class TipDisk(GoalRegion):
             # of the same point-to-sample distances), queried ~4x faster on this sample
             _, q, _ = self._boundary(0.0)
             self._samples[key] = cKDTree(q, compact_nodes=False, balanced_tree=False)
-        return self._samples[key].query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
+            self._samples["recent"] = {}
+        # the agent asks for V̂ of the same candidates twice in a row (the GP's prior mean,
+        # then the bound on σ): the last few answers are kept, keyed by the exact input
+        recent = self._samples["recent"]
+        memo = (x.shape, x.tobytes())
+        if memo not in recent:
+            if len(recent) >= 4:
+                del recent[next(iter(recent))]
+            recent[memo] = self._samples[key].query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
+        return recent[memo].copy()
 
     def distance(self, x: np.ndarray) -> np.ndarray:
         _, _, spacing = self._boundary(0.0)
