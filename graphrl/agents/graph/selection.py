@@ -6,6 +6,7 @@ edges of the θσ targets rooted at x, valued by their exit reward (§4.3).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -26,6 +27,10 @@ class Action:
     item: int | None = None   # exploration-queue item consumed by this action
 
 
+# a candidate action: (value, node, item); its target is built only for the one chosen
+Option = tuple[float, int | None, int | None]
+
+
 def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
                   queue: ExplorationQueue, planners: GraphPlanners, epsilon: float,
                   rng: np.random.Generator,
@@ -33,58 +38,58 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     """ε-greedy on V^exp over real out-edges and the exploration targets rooted at x."""
     g, q = graph, queue
     pos = g.positions
-    # the options in arrays, in the order they are enumerated (out-edges in insertion
-    # order, then x's items in Q): value, target, node (-1: none), item (-1: none)
-    succ = g.succ[x]
-    nodes = np.fromiter(succ.keys(), dtype=np.int64, count=len(succ))
-    rewards = np.fromiter((g.reward[e] for e in succ.values()), dtype=float, count=len(succ))
-    v_exp = planners.value_exp()
-    items = np.asarray(q.by_parent.get(x, ()), dtype=np.int64)
-    if len(items):
-        items = items[q.active[items] & q.in_targets[items]]
-    is_node = q.kind[items] == NODE
-    item_dst = np.full(len(items), -1, dtype=np.int64)
-    if not is_node.all():
-        item_dst[~is_node] = [g.dst[e] for e in q.edge[items[~is_node]].tolist()]
-    values = np.concatenate([rewards + v_exp[nodes], q.exit_value[items]])
-    targets = np.concatenate([pos[nodes], np.where(is_node[:, None], q.pos[items],
-                                                    pos[np.maximum(item_dst, 0)])])
-    dest = np.concatenate([nodes, item_dst])
-    item_of = np.concatenate([np.full(len(nodes), -1, dtype=np.int64), items])
+    reward = g.reward
+    # values as Python floats: the same sums as with numpy scalars, at a fraction of the
+    # cost (most options are discarded, so the loop's per-option cost is what counts)
+    v_exp = planners.value_exp().tolist()
+    options: list[Option] = [(reward[e] + v_exp[j], j, None) for j, e in g.succ[x].items()]
+    items = q.by_parent.get(x, ())
+    if items:
+        active, in_targets = q.active, q.in_targets
+        exit_value, kind, edge = q.exit_value, q.kind, q.edge
+        for i in items:
+            if active[i] and in_targets[i]:
+                if kind[i] == NODE:
+                    options.append((float(exit_value[i]), None, i))
+                else:
+                    options.append((float(exit_value[i]), g.dst[int(edge[i])], i))
     delta = prior.controller.delta
 
-    def moving(values: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    def target(o: Option) -> np.ndarray:
+        # an exploration node's own position, else the position of the destination node
+        return q.pos[o[2]].copy() if o[1] is None else pos[o[1]]
+
+    def moves(o: Option) -> bool:
         # a target within δ of the actual state is "reached" without moving: a
         # zero-time transition that would let the agent cycle without the clock running
-        return np.isfinite(values) & (prior.distance(targets, state) > delta)
+        return math.isfinite(o[0]) and float(prior.distance(target(o), state)) > delta
 
-    ok = moving(values, targets)
-    best = _best_moving(values, ok)
+    best = _best_moving(options, moves)
     if best is None:
         # no exploration target is reachable: follow the task policy instead
-        v = planners.value(slice(None))
-        values = rewards + v[nodes]
-        targets, dest = pos[nodes], nodes
-        item_of = np.full(len(nodes), -1, dtype=np.int64)
-        ok = moving(values, targets)
-        best = _best_moving(values, ok)
+        v = planners.value(slice(None)).tolist()
+        options = [(reward[e] + v[j], j, None) for j, e in g.succ[x].items()]
+        best = _best_moving(options, moves)
     if best is None:
         # nothing known leads anywhere: step to a random neighbour state
         cand = sample_new_node(x)
-        target = cand[0] if len(cand) else prior.start
-        return Action(np.asarray(target, dtype=float))
+        t = cand[0] if len(cand) else prior.start
+        return Action(np.asarray(t, dtype=float))
     if rng.uniform() < epsilon:
-        finite = np.flatnonzero(ok)
-        best = int(finite[int(rng.integers(len(finite)))])
-    node, item = int(dest[best]), int(item_of[best])
-    return Action(targets[best], node=node if node >= 0 else None,
-                  item=item if item >= 0 else None)
+        finite = [o for o in options if moves(o)]
+        best = finite[int(rng.integers(len(finite)))]
+    return Action(target(best), node=best[1], item=best[2])
 
 
-def _best_moving(values: np.ndarray, ok: np.ndarray) -> int | None:
-    """The first option of largest value among those that move (None if none does)."""
-    idx = np.flatnonzero(ok)
-    if not len(idx):
-        return None
-    # argmax returns the first of equal maxima: the earliest option, as before
-    return int(idx[np.argmax(values[idx])])
+def _best_moving(options: list[Option], moves: Callable[[Option], bool]) -> Option | None:
+    """The first option of largest value among those that move (None if none does).
+
+    The same as argmax over ``[o for o in options if moves(o)]``, but the distance test in
+    ``moves`` runs only on the options tried best-first until one moves, not on all.
+    """
+    order = sorted((i for i, o in enumerate(options) if math.isfinite(o[0])),
+                   key=lambda i: (-options[i][0], i))
+    for i in order:
+        if moves(options[i]):
+            return options[i]
+    return None
