@@ -46,3 +46,19 @@ def test_variance_falls_near_data():
     far = local_gp(np.array([[0.3, 0.0]]), train_x, y, np.zeros(1), prior, 0.1, 1e-3)
     assert near.var[0] < 0.02 < far.var[0]
     assert near.mean[0] < far.mean[0] <= 0.0  # near a poor node the prediction is poor
+
+
+def test_local_gp_is_its_numpy_reference_bit_for_bit() -> None:
+    from graphrl.agents.graph.exploration import local_gp, local_gp_reference
+
+    rng = np.random.default_rng(4)
+    for _ in range(2000):
+        m, k, d = int(rng.integers(1, 20)), int(rng.integers(1, 11)), int(rng.choice([2, 3]))
+        train_x = rng.uniform(0, 1, (m, k, d)) * rng.choice([1.0, 0.05])
+        query = rng.uniform(0, 1, (m, d)) * rng.choice([1.0, 0.05])
+        train_y, prior_train = rng.normal(size=(m, k)), rng.normal(size=(m, k))
+        prior_query = rng.normal(size=m)
+        beta, noise = float(rng.choice([0.05, 0.2])), float(rng.choice([1e-3, 1e-2]))
+        a = local_gp(query, train_x, train_y, prior_query, prior_train, beta, noise)
+        b = local_gp_reference(query, train_x, train_y, prior_query, prior_train, beta, noise)
+        assert np.array_equal(a.mean, b.mean) and np.array_equal(a.var, b.var)

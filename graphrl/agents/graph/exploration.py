@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Protocol
 
 import numpy as np
 from numpy.linalg import _umath_linalg  # np.linalg.solve's gufunc
 
 from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph import gp_kernels
 from graphrl.tasks.base import Prior
 
 
@@ -38,27 +38,40 @@ def local_gp(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
     query (m, d); train_x (m, k, d); train_y, prior_train (m, k); prior_query (m,).
     The prior mean is the optimistic estimate V̂, so far from the training points the
     prediction returns to V̂ and the variance to 1.
+
+    The arithmetic is that of the plain numpy version (`local_gp_reference`); the compiled
+    kernels only do the elementwise parts and the reshuffling around numpy's einsum, exp
+    and LAPACK solve, which stay as they are (their float results depend on their own
+    SIMD/FMA code paths).
     """
-    diff = train_x[:, :, None, :] - train_x[:, None, :, :]
-    gram = se_kernel(np.einsum("mijd,mijd->mij", diff, diff), beta)
-    gram += _noise_diagonal(noise, train_x.shape[1])
-    k_star = se_kernel(np.sum((train_x - query[:, None, :]) ** 2, axis=-1), beta)
-    # np.stack([train_y - prior_train, k_star], axis=-1), filled in place
-    rhs = np.empty(k_star.shape + (2,))
-    np.subtract(train_y, prior_train, out=rhs[..., 0])
-    rhs[..., 1] = k_star
+    train_x = np.ascontiguousarray(train_x, dtype=float)
+    diff = gp_kernels.pair_differences(train_x)
+    sq = np.einsum("mijd,mijd->mij", diff, diff)
+    # one exp for the Gram matrices and k*: -d² / (2β²) of both, end to end
+    e = np.exp(gp_kernels.exp_arguments(sq, train_x, np.ascontiguousarray(query, dtype=float),
+                                        2.0 * beta * beta))
+    gram, k_star, rhs = gp_kernels.systems(e, train_y.astype(float, copy=False),
+                                           prior_train.astype(float, copy=False), noise,
+                                           train_x.shape[0], train_x.shape[1])
     sol = _solve(gram, rhs)  # (m, k, 2)
     mean = prior_query + np.einsum("mk,mk->m", k_star, sol[..., 0])
     var = 1.0 - np.einsum("mk,mk->m", k_star, sol[..., 1])
     return GPPrediction(mean=mean, var=np.maximum(var, 0.0))
 
 
-@lru_cache(maxsize=16)
-def _noise_diagonal(noise: float, k: int) -> np.ndarray:
-    """noise * I, built once per size (read-only: it is shared)."""
-    out = noise * np.eye(k)
-    out.flags.writeable = False
-    return out
+def local_gp_reference(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
+                       prior_query: np.ndarray, prior_train: np.ndarray, beta: float,
+                       noise: float) -> GPPrediction:
+    """`local_gp` in plain numpy: the definition its results are checked against."""
+    diff = train_x[:, :, None, :] - train_x[:, None, :, :]
+    gram = se_kernel(np.einsum("mijd,mijd->mij", diff, diff), beta)
+    gram += noise * np.eye(train_x.shape[1])
+    k_star = se_kernel(np.sum((train_x - query[:, None, :]) ** 2, axis=-1), beta)
+    rhs = np.stack([train_y - prior_train, k_star], axis=-1)
+    sol = np.linalg.solve(gram, rhs)  # (m, k, 2)
+    mean = prior_query + np.einsum("mk,mk->m", k_star, sol[..., 0])
+    var = 1.0 - np.einsum("mk,mk->m", k_star, sol[..., 1])
+    return GPPrediction(mean=mean, var=np.maximum(var, 0.0))
 
 
 def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:

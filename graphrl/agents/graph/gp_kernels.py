@@ -1,0 +1,71 @@
+"""Compiled elementwise parts of the local GP (`exploration.local_gp`), bit-identical.
+
+Only subtractions, squares, sums of two or three squares in coordinate order (numpy's
+``sum(axis=-1)`` of so few numbers adds them in order), one division and copies: IEEE
+operations that numba performs exactly as numpy does. The einsum, exp and solve between
+them stay numpy's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def pair_differences(train_x):
+    """``train_x[:, :, None, :] - train_x[:, None, :, :]``, C-contiguous (m, k, k, d)."""
+    m, k, d = train_x.shape
+    out = np.empty((m, k, k, d))
+    for a in range(m):
+        for i in range(k):
+            for j in range(k):
+                for c in range(d):
+                    out[a, i, j, c] = train_x[a, i, c] - train_x[a, j, c]
+    return out
+
+
+@njit(cache=True)
+def exp_arguments(sq, train_x, query, two_beta_sq: float):
+    """``-sq / (2β²)`` (m*k*k values), then ``-|x_i - q|² / (2β²)`` (m*k), in one array:
+    the arguments of `se_kernel` for the Gram matrices and for k*."""
+    m, k, d = train_x.shape
+    out = np.empty(m * k * k + m * k)
+    p = 0
+    for a in range(m):
+        for i in range(k):
+            for j in range(k):
+                out[p] = -sq[a, i, j] / two_beta_sq
+                p += 1
+    for a in range(m):
+        for i in range(k):
+            s = 0.0
+            for c in range(d):
+                diff = train_x[a, i, c] - query[a, c]
+                s = diff * diff if c == 0 else s + diff * diff
+            out[p] = -s / two_beta_sq
+            p += 1
+    return out
+
+
+@njit(cache=True)
+def systems(e, train_y, prior_train, noise: float, m: int, k: int):
+    """From the kernel values e (see `exp_arguments`): the Gram matrices plus noise on the
+    diagonal (m, k, k), k* (m, k), and the right-hand sides [y - prior, k*] (m, k, 2)."""
+    gram = np.empty((m, k, k))
+    p = 0
+    for a in range(m):
+        for i in range(k):
+            for j in range(k):
+                # gram += noise * I: off the diagonal that adds 0.0, which changes nothing
+                gram[a, i, j] = e[p] + noise if i == j else e[p]
+                p += 1
+    k_star = np.empty((m, k))
+    rhs = np.empty((m, k, 2))
+    for a in range(m):
+        for i in range(k):
+            k_star[a, i] = e[p]
+            rhs[a, i, 0] = train_y[a, i] - prior_train[a, i]
+            rhs[a, i, 1] = e[p]
+            p += 1
+    return gram, k_star, rhs
