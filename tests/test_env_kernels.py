@@ -72,3 +72,18 @@ def test_arm_hold_is_bit_identical(compose_cfg) -> None:
         assert np.array_equal(fast.state, ref.state)
         blocked += not np.array_equal(ref.state, np.clip(x + dt * u, ref.lo, ref.hi))
     assert blocked > 100  # the collision branch was exercised
+
+
+def test_tip_offset_is_bit_identical(compose_cfg) -> None:
+    from graphrl.app.main import build_run_task
+    from graphrl.tasks.arm import joint_positions
+
+    goal = build_run_task(compose_cfg("task=arm3"), label="arm3").prior.goal
+    rng = np.random.default_rng(6)
+    for shape in [(3,), (1, 3), (17, 3), (4, 5, 3)]:
+        for _ in range(200):
+            q = rng.uniform(-np.pi, np.pi, shape)
+            ref = np.linalg.norm(joint_positions(q, goal.body)[..., -1, :] - goal.center, axis=-1)
+            out = goal.tip_offset(q)
+            assert np.shape(out) == np.shape(ref) and np.array_equal(out, ref)
+            assert type(goal.contains(q)) is type(ref <= goal.radius)

@@ -17,7 +17,7 @@ from scipy.spatial import cKDTree
 from graphrl.params import ConfigError, positive, vector
 from graphrl.tasks.base import HiddenEnvironment
 from graphrl.tasks.goals import GoalRegion
-from graphrl.tasks.kernels import arm_path, arm_path_reward
+from graphrl.tasks.kernels import arm_path, arm_path_reward, tip_offsets
 
 
 @dataclass(frozen=True)
@@ -203,7 +203,14 @@ class TipDisk(GoalRegion):
         return self.tip_offset(x) <= self.radius
 
     def tip_offset(self, x: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(joint_positions(x, self.body)[..., -1, :] - self.center, axis=-1)
+        # np.linalg.norm(joint_positions(x, self.body)[..., -1, :] - self.center, axis=-1),
+        # with numpy's cumsum, cos and sin and the rest compiled (the same operations)
+        x = np.asarray(x, dtype=float)
+        angles = np.cumsum(x, axis=-1).reshape(-1, 3)
+        out = tip_offsets(np.cos(angles), np.sin(angles),
+                          np.asarray(self.body.lengths, dtype=float),
+                          np.asarray(self.center, dtype=float))
+        return out.reshape(x.shape[:-1])[()]
 
     def signed_distance(self, x: np.ndarray) -> np.ndarray:
         # for the oracle's level set only: negative exactly where the tip is in the disk

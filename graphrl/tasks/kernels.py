@@ -274,3 +274,20 @@ def arm_path_reward(path, cos, sin, lengths, masses, total_mass: float, rect_lo,
     for i in range(n):
         pair[i] = cost[i + 1] + cost[i]
     return end, -(pairwise_sum(pair, 0, n) * (dt / n) / 2)
+
+
+@njit(cache=True)
+def tip_offsets(cos, sin, lengths, center):
+    """``|tip(q) - center|`` per row, from cos and sin of the absolute link angles (m, 3):
+    `joint_positions`' running sum of the link vectors, then the 2-D norm (plain sum)."""
+    m = cos.shape[0]
+    out = np.empty(m)
+    for i in range(m):
+        tx = lengths[0] * cos[i, 0]
+        ty = lengths[0] * sin[i, 0]
+        for j in range(1, cos.shape[1]):
+            tx = tx + lengths[j] * cos[i, j]
+            ty = ty + lengths[j] * sin[i, j]
+        dx, dy = tx - center[0], ty - center[1]
+        out[i] = math.sqrt(dx * dx + dy * dy)
+    return out
