@@ -179,6 +179,10 @@ def inverse_kinematics(tips: np.ndarray, hand_angles: np.ndarray, body: ArmBody,
     return q[np.all((q >= lo) & (q <= hi), axis=1)]
 
 
+# boundary samples (and their kd-trees) by everything they are computed from; read-only
+_SHARED_BOUNDARIES: dict[tuple, object] = {}
+
+
 @dataclass(frozen=True, eq=False)
 class TipDisk(GoalRegion):
     """Goal region in joint space: the configurations whose tip lies in a disk.
@@ -216,9 +220,21 @@ class TipDisk(GoalRegion):
         # for the oracle's level set only: negative exactly where the tip is in the disk
         return self.tip_offset(x) - self.radius
 
+    def _shared_key(self, what: object) -> tuple:
+        # everything the boundary sample is computed from: equal keys, equal samples
+        return (tuple(np.asarray(self.center, float).tolist()), float(self.radius), self.body,
+                tuple(np.asarray(self.lo, float).tolist()),
+                tuple(np.asarray(self.hi, float).tolist()), self.n_circle, self.n_hand, what)
+
     def _boundary(self, tip_margin: float) -> tuple[cKDTree, np.ndarray, float]:
         key = round(float(tip_margin), 9)
         if key not in self._samples:
+            # a task is built twice per run (the command line's pre-check, then the run),
+            # and once per run of a sweep: the same goal's sample is computed only once
+            shared = self._shared_key(float(tip_margin))
+            if shared in _SHARED_BOUNDARIES:
+                self._samples[key] = _SHARED_BOUNDARIES[shared]
+                return self._samples[key]
             r = max(self.radius - tip_margin, 0.0)
             a = np.linspace(0, 2 * np.pi, self.n_circle, endpoint=False)
             tips = self.center + r * np.column_stack([np.cos(a), np.sin(a)])
@@ -230,7 +246,7 @@ class TipDisk(GoalRegion):
             # covering radius of the sample on the boundary manifold: every boundary point
             # lies within about one sample spacing of a sample
             spacing = float(np.max(tree.query(q, k=2)[0][:, 1]))
-            self._samples[key] = (tree, q, spacing)
+            self._samples[key] = _SHARED_BOUNDARIES[shared] = (tree, q, spacing)
         return self._samples[key]
 
     def sample_distance(self, x: np.ndarray) -> np.ndarray:
@@ -241,8 +257,12 @@ class TipDisk(GoalRegion):
             # the same points in a tree built by plain median splits without node
             # compaction: nearest distances are the same floats (each is the exact minimum
             # of the same point-to-sample distances), queried ~4x faster on this sample
-            _, q, _ = self._boundary(0.0)
-            self._samples[key] = cKDTree(q, compact_nodes=False, balanced_tree=False)
+            shared = self._shared_key(key)
+            if shared not in _SHARED_BOUNDARIES:
+                _, q, _ = self._boundary(0.0)
+                _SHARED_BOUNDARIES[shared] = cKDTree(q, compact_nodes=False,
+                                                     balanced_tree=False)
+            self._samples[key] = _SHARED_BOUNDARIES[shared]
             self._samples["recent"] = {}
         # the agent asks for V̂ of the same candidates twice in a row (the GP's prior mean,
         # then the bound on σ): the last few answers are kept, keyed by the exact input
