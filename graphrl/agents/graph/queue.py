@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numba import njit
 
 NODE, EDGE = 0, 1  # item kinds: exploration node x̃ / exploration edge e
 
@@ -125,16 +126,15 @@ class ExplorationQueue:
         lower σ_max, so the selection repeats until no target is stale.
         """
         n = self.n
+        path_value = np.asarray(path_value, dtype=float)
         while True:
-            ids = self.active_ids()
-            if not len(ids):
-                targets = np.zeros(n, dtype=bool)
+            # one compiled pass: σ of the active items, σ_max, the targets (same floats)
+            targets, edge_targets = _targets(self.active, self.parent, self.exit_value,
+                                             self.kind, self.sigma, path_value,
+                                             float(theta_sigma), n)
+            if not targets.any():
                 break
-            self.sigma[ids] = path_value[self.parent[ids]] + self.exit_value[ids]
-            sigma_max = self.sigma[ids].max()
-            targets = np.zeros(n, dtype=bool)
-            targets[ids[self.sigma[ids] >= sigma_max - theta_sigma]] = True
-            stale = stale_edges(np.flatnonzero(targets & (self.kind[:n] == EDGE)))
+            stale = stale_edges(edge_targets)
             if not len(stale):
                 break
             self.deactivate(stale)
@@ -165,3 +165,36 @@ class ExplorationQueue:
             best.append(float(self.exit_value[sel[np.argmax(self.exit_value[sel])]])
                         if len(sel) else None)
         return best
+
+
+@njit(cache=True)
+def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: float, n: int):
+    """σ = c(x^S, parent) + exit value of every active item (written to ``sigma``), then
+    the targets: the active items with σ >= σ_max - θσ (none if nothing is active), and
+    which of them are exploration edges (ascending ids). σ_max is NaN if any σ is, as
+    numpy's max would make it, so that no item is a target then."""
+    best = -np.inf
+    n_active = 0
+    has_nan = False
+    for i in range(n):
+        if active[i]:
+            v = path_value[parent[i]] + exit_value[i]
+            sigma[i] = v
+            n_active += 1
+            if v != v:
+                has_nan = True
+            elif v > best:
+                best = v
+    targets = np.zeros(n, dtype=np.bool_)
+    edges = np.empty(n, dtype=np.int64)
+    m = 0
+    if n_active == 0 or has_nan:
+        return targets, edges[:0]
+    bound = best - theta_sigma
+    for i in range(n):
+        if active[i] and sigma[i] >= bound:
+            targets[i] = True
+            if kind[i] == EDGE:
+                edges[m] = i
+                m += 1
+    return targets, edges[:m]
