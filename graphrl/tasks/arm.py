@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 from graphrl.params import ConfigError, positive, vector
 from graphrl.tasks.base import HiddenEnvironment
 from graphrl.tasks.goals import GoalRegion
+from graphrl.tasks.kernels import arm_path, arm_path_reward, tip_offsets
 
 
 @dataclass(frozen=True)
@@ -178,6 +179,10 @@ def inverse_kinematics(tips: np.ndarray, hand_angles: np.ndarray, body: ArmBody,
     return q[np.all((q >= lo) & (q <= hi), axis=1)]
 
 
+# boundary samples (and their kd-trees) by everything they are computed from; read-only
+_SHARED_BOUNDARIES: dict[tuple, object] = {}
+
+
 @dataclass(frozen=True, eq=False)
 class TipDisk(GoalRegion):
     """Goal region in joint space: the configurations whose tip lies in a disk.
@@ -202,15 +207,34 @@ class TipDisk(GoalRegion):
         return self.tip_offset(x) <= self.radius
 
     def tip_offset(self, x: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(joint_positions(x, self.body)[..., -1, :] - self.center, axis=-1)
+        # np.linalg.norm(joint_positions(x, self.body)[..., -1, :] - self.center, axis=-1),
+        # with numpy's cumsum, cos and sin and the rest compiled (the same operations)
+        x = np.asarray(x, dtype=float)
+        angles = np.cumsum(x, axis=-1).reshape(-1, 3)
+        out = tip_offsets(np.cos(angles), np.sin(angles),
+                          np.asarray(self.body.lengths, dtype=float),
+                          np.asarray(self.center, dtype=float))
+        return out.reshape(x.shape[:-1])[()]
 
     def signed_distance(self, x: np.ndarray) -> np.ndarray:
         # for the oracle's level set only: negative exactly where the tip is in the disk
         return self.tip_offset(x) - self.radius
 
+    def _shared_key(self, what: object) -> tuple:
+        # everything the boundary sample is computed from: equal keys, equal samples
+        return (tuple(np.asarray(self.center, float).tolist()), float(self.radius), self.body,
+                tuple(np.asarray(self.lo, float).tolist()),
+                tuple(np.asarray(self.hi, float).tolist()), self.n_circle, self.n_hand, what)
+
     def _boundary(self, tip_margin: float) -> tuple[cKDTree, np.ndarray, float]:
         key = round(float(tip_margin), 9)
         if key not in self._samples:
+            # a task is built twice per run (the command line's pre-check, then the run),
+            # and once per run of a sweep: the same goal's sample is computed only once
+            shared = self._shared_key(float(tip_margin))
+            if shared in _SHARED_BOUNDARIES:
+                self._samples[key] = _SHARED_BOUNDARIES[shared]
+                return self._samples[key]
             r = max(self.radius - tip_margin, 0.0)
             a = np.linspace(0, 2 * np.pi, self.n_circle, endpoint=False)
             tips = self.center + r * np.column_stack([np.cos(a), np.sin(a)])
@@ -222,14 +246,33 @@ class TipDisk(GoalRegion):
             # covering radius of the sample on the boundary manifold: every boundary point
             # lies within about one sample spacing of a sample
             spacing = float(np.max(tree.query(q, k=2)[0][:, 1]))
-            self._samples[key] = (tree, q, spacing)
+            self._samples[key] = _SHARED_BOUNDARIES[shared] = (tree, q, spacing)
         return self._samples[key]
 
     def sample_distance(self, x: np.ndarray) -> np.ndarray:
         """Joint-space distance to the nearest boundary sample (at least the true distance)."""
-        x = np.asarray(x, dtype=float)
-        tree, _, _ = self._boundary(0.0)
-        return tree.query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
+        x = np.ascontiguousarray(x, dtype=float)
+        key = "distance_tree"
+        if key not in self._samples:
+            # the same points in a tree built by plain median splits without node
+            # compaction: nearest distances are the same floats (each is the exact minimum
+            # of the same point-to-sample distances), queried ~4x faster on this sample
+            shared = self._shared_key(key)
+            if shared not in _SHARED_BOUNDARIES:
+                _, q, _ = self._boundary(0.0)
+                _SHARED_BOUNDARIES[shared] = cKDTree(q, compact_nodes=False,
+                                                     balanced_tree=False)
+            self._samples[key] = _SHARED_BOUNDARIES[shared]
+            self._samples["recent"] = {}
+        # the agent asks for V̂ of the same candidates twice in a row (the GP's prior mean,
+        # then the bound on σ): the last few answers are kept, keyed by the exact input
+        recent = self._samples["recent"]
+        memo = (x.shape, x.tobytes())
+        if memo not in recent:
+            if len(recent) >= 4:
+                del recent[next(iter(recent))]
+            recent[memo] = self._samples[key].query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
+        return recent[memo].copy()
 
     def distance(self, x: np.ndarray) -> np.ndarray:
         _, _, spacing = self._boundary(0.0)
@@ -264,6 +307,8 @@ class ArmWorld(HiddenEnvironment):
     neutral: np.ndarray
     support: np.ndarray
     weight: float
+    # the constants of the compiled hold, built on first use
+    _consts: tuple | None = field(default=None, init=False, repr=False)
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return stability_cost_rate(points, self.body, self.neutral, self.support, self.weight)
@@ -278,3 +323,27 @@ class ArmWorld(HiddenEnvironment):
             first = int(np.argmax(hit))
             path[first:] = path[max(first - 1, 0)]
         return path
+
+    def hold(self, u: np.ndarray, dt: float) -> float:
+        # the base class's hold with `advance` and `cost_rate` above, compiled except for
+        # cos and sin (numpy's): the same float operations (graphrl/tasks/kernels.py)
+        cls = type(self)
+        if cls.advance is not ArmWorld.advance or cls.cost_rate is not ArmWorld.cost_rate:
+            return super().hold(u, dt)  # a subclass with other dynamics or costs
+        if self._consts is None:
+            masses = np.asarray(self.body.masses, dtype=float)
+            self._consts = (np.asarray(self.body.lengths, dtype=float), masses,
+                            float(self.body.body_mass + masses.sum()),
+                            np.asarray(self.obstacles.lo, dtype=float).reshape(-1, 2),
+                            np.asarray(self.obstacles.hi, dtype=float).reshape(-1, 2),
+                            np.asarray(self.neutral, dtype=float),
+                            np.asarray(self.support - self.neutral, dtype=float),
+                            float(self.weight))
+        path, angles = arm_path(np.asarray(self.state, dtype=float),
+                                np.asarray(u, dtype=float), float(dt), self.substep,
+                                np.asarray(self.lo, dtype=float),
+                                np.asarray(self.hi, dtype=float))
+        state, reward = arm_path_reward(path, np.cos(angles), np.sin(angles), *self._consts,
+                                        float(dt))
+        self.state = state
+        return float(reward)

@@ -27,8 +27,8 @@ class Action:
     item: int | None = None   # exploration-queue item consumed by this action
 
 
-# a candidate action: (value, target, node, item), the fields of the Action it would be
-Option = tuple[float, np.ndarray, int | None, int | None]
+# a candidate action: (value, node, item); its target is built only for the one chosen
+Option = tuple[float, int | None, int | None]
 
 
 def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
@@ -38,41 +38,47 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     """ε-greedy on V^exp over real out-edges and the exploration targets rooted at x."""
     g, q = graph, queue
     pos = g.positions
-    # an option is (value, target, node, item): what Action gets, built only for the one
-    # chosen (most options are discarded, and a dataclass per edge is the loop's cost)
-    options: list[Option] = []
-    v_exp = planners.value_exp()
-    for j, e in g.succ[x].items():
-        options.append((g.reward[e] + v_exp[j], pos[j], j, None))
-    for i in q.by_parent.get(x, ()):
-        if q.active[i] and q.in_targets[i]:
-            if q.kind[i] == NODE:
-                options.append((q.exit_value[i], q.pos[i].copy(), None, i))
-            else:
-                j = g.dst[int(q.edge[i])]
-                options.append((q.exit_value[i], pos[j], j, i))
+    reward = g.reward
+    # values as Python floats: the same sums as with numpy scalars, at a fraction of the
+    # cost (most options are discarded, so the loop's per-option cost is what counts)
+    v_exp = planners.value_exp().tolist()
+    options: list[Option] = [(reward[e] + v_exp[j], j, None) for j, e in g.succ[x].items()]
+    items = q.by_parent.get(x, ())
+    if items:
+        active, in_targets = q.active, q.in_targets
+        exit_value, kind, edge = q.exit_value, q.kind, q.edge
+        for i in items:
+            if active[i] and in_targets[i]:
+                if kind[i] == NODE:
+                    options.append((float(exit_value[i]), None, i))
+                else:
+                    options.append((float(exit_value[i]), g.dst[int(edge[i])], i))
     delta = prior.controller.delta
+
+    def target(o: Option) -> np.ndarray:
+        # an exploration node's own position, else the position of the destination node
+        return q.pos[o[2]].copy() if o[1] is None else pos[o[1]]
 
     def moves(o: Option) -> bool:
         # a target within δ of the actual state is "reached" without moving: a
         # zero-time transition that would let the agent cycle without the clock running
-        return math.isfinite(o[0]) and float(prior.distance(o[1], state)) > delta
+        return math.isfinite(o[0]) and float(prior.distance(target(o), state)) > delta
 
     best = _best_moving(options, moves)
     if best is None:
         # no exploration target is reachable: follow the task policy instead
-        v = planners.value(slice(None))
-        options = [(g.reward[e] + v[j], pos[j], j, None) for j, e in g.succ[x].items()]
+        v = planners.value(slice(None)).tolist()
+        options = [(reward[e] + v[j], j, None) for j, e in g.succ[x].items()]
         best = _best_moving(options, moves)
     if best is None:
         # nothing known leads anywhere: step to a random neighbour state
         cand = sample_new_node(x)
-        target = cand[0] if len(cand) else prior.start
-        return Action(np.asarray(target, dtype=float))
+        t = cand[0] if len(cand) else prior.start
+        return Action(np.asarray(t, dtype=float))
     if rng.uniform() < epsilon:
         finite = [o for o in options if moves(o)]
         best = finite[int(rng.integers(len(finite)))]
-    return Action(best[1], node=best[2], item=best[3])
+    return Action(target(best), node=best[1], item=best[2])
 
 
 def _best_moving(options: list[Option], moves: Callable[[Option], bool]) -> Option | None:
