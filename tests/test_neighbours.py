@@ -33,3 +33,20 @@ def test_queries_match_ckdtree() -> None:
             assert g.nearest(q) == (int(i1), float(d1))
             r = float(rng.choice([0.125, rng.uniform(0.01, 0.3)]))
             assert g.within(q, r) == sorted(tree.query_ball_point(q, r))
+
+
+def test_edge_ends_read_as_arrays_are_the_lists() -> None:
+    rng = np.random.default_rng(1)
+    g = StateGraph(2)
+    for _ in range(50):
+        g.add_node(rng.uniform(0, 1, 2), False)
+    for _ in range(3000):
+        i, j = (int(v) for v in rng.integers(0, 50, 2))
+        if i != j and g.edge_id(i, j) is None:
+            g.add_edge(i, j, -1.0, False)
+        elif i != j and rng.uniform() < 0.3:
+            g.remove_edge(i, j)
+    for ends in (g.src, g.dst):
+        ref = np.array(list(ends), dtype=np.int64)
+        for arr in (np.asarray(ends), np.asarray(ends, dtype=np.int64), np.array(ends)):
+            assert arr.dtype == ref.dtype and np.array_equal(arr, ref)

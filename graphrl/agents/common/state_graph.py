@@ -11,6 +11,26 @@ from graphrl.agents.common import neighbours
 from graphrl.agents.common.edge_arrays import EdgeArrays
 
 
+class _EdgeEnds(list):
+    """Edge id -> node (the sources or the destinations): a plain list to Python, and to
+    numpy the same ints read from the `EdgeArrays` mirror.
+
+    ``np.asarray`` of a list converts it element by element: milliseconds per call at 10^5
+    edges, which callers pay every step. `EdgeArrays` stores the same endpoints by the same
+    edge ids (never removed or reused), so the array is a copy of its row.
+    """
+
+    def __init__(self, arrays: EdgeArrays, row: str) -> None:
+        super().__init__()
+        self._arrays, self._row = arrays, row
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        ends = getattr(self._arrays, self._row)
+        if len(ends) != len(self):  # never expected: then the list itself decides
+            return np.array(list(self), dtype=dtype)
+        return ends.astype(np.int64 if dtype is None else dtype, copy=True)
+
+
 class StateGraph:
     """Nodes with coordinates, directed edges with a reward estimate and a visited flag.
 
@@ -30,8 +50,8 @@ class StateGraph:
         self.pred: list[dict[int, int]] = []  # node -> {predecessor: edge id}
         # the same adjacency in arrays, edge ids shared: what the planners walk
         self.arrays = EdgeArrays(capacity)
-        self.src: list[int] = []
-        self.dst: list[int] = []
+        self.src: list[int] = _EdgeEnds(self.arrays, "src")
+        self.dst: list[int] = _EdgeEnds(self.arrays, "dst")
         self.reward: list[float] = []
         self.visited: list[bool] = []
         self.n_visits: list[int] = []
