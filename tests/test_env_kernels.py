@@ -87,3 +87,17 @@ def test_tip_offset_is_bit_identical(compose_cfg) -> None:
             out = goal.tip_offset(q)
             assert np.shape(out) == np.shape(ref) and np.array_equal(out, ref)
             assert type(goal.contains(q)) is type(ref <= goal.radius)
+
+
+def test_a_compiled_hold_that_disagrees_with_numpy_is_not_used(monkeypatch) -> None:
+    """On a machine whose BLAS forms the products otherwise, the probe keeps numpy's path."""
+    world, ref = _world("max", CLASSIC), _world("max", CLASSIC)
+    assert world.hold(np.array([0.3, 0.1]), 0.05) == HiddenEnvironment.hold(
+        ref, np.array([0.3, 0.1]), 0.05)
+    off = _world("max", CLASSIC)
+    monkeypatch.setattr(PuddleWorld, "_compiled_hold",
+                        lambda self, u, dt: HiddenEnvironment.hold(self, u, dt) + 1e-16)
+    r = off.hold(np.array([0.3, 0.1]), 0.05)
+    assert off._compiled_agrees is False
+    ref.state = np.array([0.25, 0.6])
+    assert r == HiddenEnvironment.hold(ref, np.array([0.3, 0.1]), 0.05)

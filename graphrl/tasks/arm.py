@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from graphrl.params import ConfigError, positive, vector
-from graphrl.tasks.base import HiddenEnvironment
+from graphrl.tasks.base import HiddenEnvironment, compiled_hold_agrees
 from graphrl.tasks.goals import GoalRegion
 from graphrl.tasks.kernels import arm_path, arm_path_reward, tip_offsets
 
@@ -309,6 +309,8 @@ class ArmWorld(HiddenEnvironment):
     weight: float
     # the constants of the compiled hold, built on first use
     _consts: tuple | None = field(default=None, init=False, repr=False)
+    # whether the compiled hold gives numpy's floats on this machine (checked on first use)
+    _compiled_agrees: bool | None = field(default=None, init=False, repr=False)
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return stability_cost_rate(points, self.body, self.neutral, self.support, self.weight)
@@ -330,6 +332,13 @@ class ArmWorld(HiddenEnvironment):
         cls = type(self)
         if cls.advance is not ArmWorld.advance or cls.cost_rate is not ArmWorld.cost_rate:
             return super().hold(u, dt)  # a subclass with other dynamics or costs
+        if self._compiled_agrees is None:
+            self._compiled_agrees = compiled_hold_agrees(self, self._compiled_hold)
+        if not self._compiled_agrees:
+            return super().hold(u, dt)
+        return self._compiled_hold(u, dt)
+
+    def _compiled_hold(self, u: np.ndarray, dt: float) -> float:
         if self._consts is None:
             masses = np.asarray(self.body.masses, dtype=float)
             self._consts = (np.asarray(self.body.lengths, dtype=float), masses,

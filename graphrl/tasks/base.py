@@ -38,6 +38,35 @@ def row_norms(v: np.ndarray) -> np.ndarray | np.float64:
     return np.linalg.norm(v, axis=-1)
 
 
+# Steps on which a compiled `hold` is checked against the numpy reference before a world
+# uses it: the compiled kernels repeat the float operations numpy and its BLAS perform on
+# this kind of machine (fused multiply-adds included); on a machine whose BLAS forms them
+# otherwise the check fails and the world keeps numpy's path, so results never drift.
+COMPILED_HOLD_PROBES = 32
+
+
+def compiled_hold_agrees(world: HiddenEnvironment, compiled_hold) -> bool:
+    """Whether `compiled_hold(u, dt)` gives `HiddenEnvironment.hold`'s floats for `world`."""
+    rng = np.random.default_rng(20071)  # a fixed probe, independent of every run's seed
+    saved = world.state.copy()
+    lo, hi = np.asarray(world.lo, dtype=float), np.asarray(world.hi, dtype=float)
+    try:
+        for _ in range(COMPILED_HOLD_PROBES):
+            x = rng.uniform(lo, hi)
+            u = rng.normal(size=len(x))
+            dt = float(rng.uniform(1e-3, 0.1))
+            world.state = x.copy()
+            fast = compiled_hold(u, dt)
+            fast_state = world.state.copy()
+            world.state = x.copy()
+            if fast != HiddenEnvironment.hold(world, u, dt) or not np.array_equal(
+                    fast_state, world.state):
+                return False
+        return True
+    finally:
+        world.state = saved
+
+
 @dataclass(frozen=True)
 class ControllerParams:
     """The local controller's settings (values and reasons: graphrl/conf/controller/)."""

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graphrl.params import one_of, positive, vector
-from graphrl.tasks.base import HiddenEnvironment
+from graphrl.tasks.base import HiddenEnvironment, compiled_hold_agrees
 from graphrl.tasks.goals import GoalParams
 from graphrl.tasks.kernels import puddle_hold
 
@@ -88,6 +88,8 @@ class PuddleWorld(HiddenEnvironment):
     combine: str
     # the puddles as arrays for the compiled hold: a, b - a, (b - a) @ (b - a), radius
     _capsules: tuple[np.ndarray, ...] | None = field(default=None, init=False, repr=False)
+    # whether the compiled hold gives numpy's floats on this machine (checked on first use)
+    _compiled_agrees: bool | None = field(default=None, init=False, repr=False)
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return puddle_cost_rate(points, self.puddles, self.penalty, self.combine)
@@ -102,6 +104,13 @@ class PuddleWorld(HiddenEnvironment):
         cls = type(self)
         if cls.advance is not PuddleWorld.advance or cls.cost_rate is not PuddleWorld.cost_rate:
             return super().hold(u, dt)  # a subclass with other dynamics or costs
+        if self._compiled_agrees is None:
+            self._compiled_agrees = compiled_hold_agrees(self, self._compiled_hold)
+        if not self._compiled_agrees:
+            return super().hold(u, dt)
+        return self._compiled_hold(u, dt)
+
+    def _compiled_hold(self, u: np.ndarray, dt: float) -> float:
         if self._capsules is None:
             ab = [np.asarray(p.b, float) - np.asarray(p.a, float) for p in self.puddles]
             self._capsules = (
