@@ -106,7 +106,7 @@ def bench_phases() -> pd.DataFrame:
         return wrapper
 
     # the replan inside incorporate is planning, so incorporation is timed without it
-    agent.planners.replan_values = timed("planning", agent.planners.replan_values)
+    agent.planners.replan_values = timed("planning, line 23", agent.planners.replan_values)
     agent.replan = timed("planning", agent.replan)
     agent.sample_new_node = timed("sampling", agent.sample_new_node)
     agent.scorer.exploration_score = timed("scoring", agent.scorer.exploration_score)
@@ -140,10 +140,11 @@ def bench_phases() -> pd.DataFrame:
     t0 = time.perf_counter()
     train(task, agent, Budget(900.0, 100000, 5, 1), 0, run_rng, -1.0, "graph")
     total = time.perf_counter() - t0
-    planning_in_incorporate = spent.pop("incorporation (+ planning)")
+    # incorporate's own replan (line 23) is planning, not incorporation
+    incorporation = spent.pop("incorporation (+ planning)") - spent["planning, line 23"]
+    spent["planning"] += spent.pop("planning, line 23")
     rows = [{"phase": k, "total_s": v} for k, v in sorted(spent.items())]
-    # incorporate's own replan was counted under planning already
-    rows.append({"phase": "incorporation", "total_s": planning_in_incorporate})
+    rows.append({"phase": "incorporation", "total_s": incorporation})
     rows.append({"phase": "other (evaluation, bookkeeping)",
                  "total_s": total - sum(r["total_s"] for r in rows)})
     df = pd.DataFrame(rows)
