@@ -11,6 +11,9 @@ defaults:
   # a variant (conf/variant/, `# @package _global_`) may also set the controller and the
   # evaluation, so it comes after this file's own values
   - variant: none
+  # an ablation (conf/ablation/, `# @package _global_`) switches one of the graph agent's
+  # additions off, after the agent's own values (experiment=ablation sweeps them)
+  - ablation: none
   # an experiment config (conf/experiment/, `# @package _global_`) overrides all of the above
   - experiment: null
   - override hydra/launcher: joblib

@@ -65,10 +65,10 @@ class GraphAgent:
             r for r in (self.goal_variance, self.dead_ends) if r is not None)
         self.scorer = ExplorationScorer(prior, self.graph, params.beta, params.gp_neighbours,
                                         params.gp_noise, self.planners.value,
-                                        self.planners.path_value, rules)
+                                        self.planners.path_value, rules, params.bound_gp_mean)
         self.insertion = GraphInsertion(prior, self.graph, self.planners, self.queue,
                                         self.scorer, params.neighbour_radius, params.beta,
-                                        params.goal_ends_exploration)
+                                        params.goal_ends_exploration, params.link_came_from)
         self.shortcuts = (ShortcutCandidates(prior, rng, self.graph, self.planners,
                                              params.shortcut_candidates)
                           if params.shortcut_candidates > 0 else None)

@@ -74,12 +74,14 @@ class ExplorationScorer:
     def __init__(self, prior: Prior, graph: StateGraph, beta: float, gp_neighbours: int,
                  gp_noise: float, value: Callable[[np.ndarray], np.ndarray],
                  path_value: Callable[[np.ndarray], np.ndarray],
-                 variance_rules: tuple[VarianceRule, ...] = ()) -> None:
+                 variance_rules: tuple[VarianceRule, ...] = (),
+                 bound_mean: bool = True) -> None:
         self.prior, self.graph = prior, graph
         self.controller = prior.controller
         self.beta, self.gp_neighbours, self.gp_noise = beta, gp_neighbours, gp_noise
         self.value, self.path_value = value, path_value  # V(·) and c(x^S, ·)
         self.variance_rules = variance_rules             # additions, applied in order
+        self.bound_mean = bound_mean                     # addition `bound_gp_mean`
         self._node_v_hat = np.zeros(0)  # V̂ at each node, computed once (see add_node)
 
     def add_node(self, x: np.ndarray) -> None:
@@ -110,10 +112,11 @@ class ExplorationScorer:
         # with an unknown goal only visited states may be tested for membership
         in_goal = (self.prior.in_goal(candidates) if self.prior.goal_known
                    else np.zeros(len(candidates), dtype=bool))
-        # V̂ is an upper bound; the GP may only refine it downwards (its weights can
-        # extrapolate above it), and the value-to-go inside the goal is exactly 0
-        v_hat = np.where(in_goal, 0.0,
-                         np.minimum(pred.mean, self.prior.optimistic_value(candidates)))
+        # addition (bound_gp_mean): V̂ is an upper bound; the GP may only refine it downwards
+        # (its weights can extrapolate above it), and the value-to-go inside the goal is 0
+        v_hat = (np.where(in_goal, 0.0,
+                          np.minimum(pred.mean, self.prior.optimistic_value(candidates)))
+                 if self.bound_mean else pred.mean)
         var = pred.var
         for rule in self.variance_rules:
             var = rule(candidates, in_goal, var)

@@ -34,12 +34,14 @@ class GraphInsertion:
 
     def __init__(self, prior: Prior, graph: StateGraph, planners: GraphPlanners,
                  queue: ExplorationQueue, scorer: ExplorationScorer, neighbour_radius: float,
-                 beta: float, goal_ends_exploration: bool = True) -> None:
+                 beta: float, goal_ends_exploration: bool = True,
+                 link_came_from: bool = True) -> None:
         self.prior, self.graph, self.planners = prior, graph, planners
         self.queue, self.scorer = queue, scorer
         self.controller = prior.controller
         self.neighbour_radius, self.beta = neighbour_radius, beta
         self.goal_ends_exploration = goal_ends_exploration
+        self.link_came_from = link_came_from
 
     def add_node(self, x: np.ndarray) -> int:
         i = self.graph.add_node(x, bool(self.prior.in_goal(x)))
@@ -51,14 +53,17 @@ class GraphInsertion:
                         theta_exp_min: float) -> InsertedNode:
         """Line 21: add x' with optimistic edges to and from every node within the radius.
 
-        The node it was reached from is always a neighbour, however far: a controller that
+        Addition (`link_came_from`, §4.6 says only "all nodes in a certain neighborhood"):
+        the node it was reached from is always a neighbour, however far: a controller that
         drove x -> x' can be asked to drive back, and without that edge a node reached by a
         long step would have no way out in the graph.
         """
         g = self.graph
         i = self.add_node(x_new)
         edges: list[int] = []
-        near = set(g.within(x_new, self.neighbour_radius)) | {came_from}
+        near = set(g.within(x_new, self.neighbour_radius))
+        if self.link_came_from:
+            near.add(came_from)
         for j in sorted(near):
             if j == i:
                 continue

@@ -26,6 +26,8 @@ class GraphAgentParams:
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     goal_variance: bool       # addition: var_σ of a candidate in the goal from goal nodes only
     goal_ends_exploration: bool  # addition: no V^exp edge, no exploration edge out of goal nodes
+    link_came_from: bool      # addition: a new node always links to the node it came from
+    bound_gp_mean: bool       # addition: GP mean capped at V̂, and 0 inside the goal
     schedule: ExplorationSchedules
     kind: str = "graph"
 

@@ -31,6 +31,13 @@ goal_variance: true
 # An episode ends at a goal node, so V^exp has no edge out of one and no exploration edge
 # starts at one (without this a seed stalled exploring through the goal; README).
 goal_ends_exploration: true
+# A new node also links to and from the node it was reached from, however far (§4.6 links
+# only "all nodes in a certain neighborhood"): without it a node reached by a long step can
+# have no way back into the graph.
+link_came_from: true
+# The GP mean of a candidate is capped at V̂ (its weights can extrapolate above the
+# optimistic bound) and is 0 inside the goal (§4.2 uses the GP posterior as it is).
+bound_gp_mean: true
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false

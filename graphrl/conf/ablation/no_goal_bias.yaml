@@ -1,0 +1,5 @@
+# @package _global_
+# The graph agent without one addition: no goal state proposed once the goal is within one step.
+agent:
+  name: graph-no_goal_bias
+  goal_bias: false

@@ -1,0 +1,5 @@
+# @package _global_
+# The graph agent without one addition: a new node links only to nodes within neighbour_radius.
+agent:
+  name: graph-no_link_came_from
+  link_came_from: false

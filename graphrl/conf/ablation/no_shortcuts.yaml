@@ -1,0 +1,5 @@
+# @package _global_
+# The graph agent without one addition: no chord candidates on the best path (only the paper's random steps).
+agent:
+  name: graph-no_shortcuts
+  shortcut_candidates: 0

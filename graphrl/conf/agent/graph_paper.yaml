@@ -1,0 +1,21 @@
+# Algorithm 1 as the paper writes it: the graph agent with every addition beyond the paper
+# switched off (README, "Choices and additions", lists each with its switch), and line 13's
+# "stochastically (e.g. ε-greedy)" with ε > 0. Everything else (β, the GP, the radius, the
+# schedules of N_t, t_min, t_max, θexp_min, θσ) as in `graph`.
+defaults:
+  - graph
+  - _self_
+
+name: graph_paper
+# ε of line 13, chosen by a sweep over {0, 0.05, 0.1, 0.2}, 5 seeds on puddle_maze and
+# puddle (docs/fig3_maze.md says why).
+epsilon: 0.1
+goal_bias: false            # §4.1 samples candidates only by random steps
+shortcut_candidates: 0      # ... and no chord candidates on the best path
+blocked_cones: false        # Algorithm 1: a blocked move only replaces its edge (line 17)
+blocked_variance: false
+goal_variance: false        # §4.2: var_σ from the GP over all nodes
+goal_ends_exploration: false  # V^exp and the exploration edges treat goal nodes like any node
+link_came_from: false       # §4.6: edges only to and from nodes in the neighbourhood
+bound_gp_mean: false        # §4.2: the GP posterior mean as it is
+rescore_targets: false      # §4.3: a candidate is scored once

@@ -1,0 +1,15 @@
+# Prioritized sweeping on a uniform grid for the maze (puddle_maze), the paper's Fig. 3(a)
+# world. Coarse grid: 16 x 16 = 256 cells, a third of the medium grid's states (medium / 3.06).
+defaults:
+  - ps_schema
+
+name: ps_maze_coarse
+cells_per_axis: 16    # 256 states in 2-D, cell width 0.062
+# Backups per real step (the experienced cell first). 50 keeps a step's sweep far below the cost
+# of a controller call; on puddle 10 to 1000 give nearly the same curve (measured), so
+# the baseline is not short of planning.
+k_backups: 50
+# Smallest |ΔV| (seconds of return) that promotes predecessors: 1e-5 is 0.001 % of the
+# optimal return, small enough that every change that matters propagates.
+theta: 1.0e-5
+epsilon: 0.0          # optimism (V̂, untried actions) explores; random steps only waste time
