@@ -46,6 +46,14 @@ figures: install
 		&& touch $(EXP)/fig2/.complete)
 	$(BIN)/graphrl plot $(EXP)/fig2 --out outputs/figures --name fig2 \
 		--title "Maze puddle world, seed 0 (Fig. 2)"
+	test -f $(EXP)/fig3a/.complete || ($(BIN)/graphrl train -m experiment=fig3a \
+		&& touch $(EXP)/fig3a/.complete)
+	$(BIN)/graphrl plot $(EXP)/fig3a --out outputs/figures --name fig3a \
+		--title "Maze puddle world, 10 seeds (Fig. 3a)"
+	test -f $(EXP)/fig3b/.complete || ($(BIN)/graphrl train -m experiment=fig3b \
+		&& touch $(EXP)/fig3b/.complete)
+	$(BIN)/graphrl plot $(EXP)/fig3b --out outputs/figures --name fig3b \
+		--title "Maze puddle world: noise and unknown goal, 10 seeds (Fig. 3b)"
 	test -f $(EXP)/fig3a_classic/.complete || ($(BIN)/graphrl train -m experiment=fig3a_classic \
 		&& touch $(EXP)/fig3a_classic/.complete)
 	$(BIN)/graphrl plot $(EXP)/fig3a_classic --out outputs/figures --name fig3a_classic \
@@ -60,6 +68,17 @@ figures: install
 		--title "3-link arm, 10 seeds (Fig. 5)"
 	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
 		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
+	test -f $(EXP)/graph_paper_epsilon/.complete || ($(BIN)/graphrl train \
+		-m experiment=graph_paper_epsilon && touch $(EXP)/graph_paper_epsilon/.complete)
+	$(BIN)/graphrl plot $(EXP)/graph_paper_epsilon --out outputs/figures \
+		--name graph_paper_epsilon --statistic median \
+		--title "Algorithm 1 as written: the choice of epsilon, 5 seeds"
+	test -f $(EXP)/ablation/.complete || ($(BIN)/graphrl train -m experiment=ablation \
+		&& touch $(EXP)/ablation/.complete)
+	$(BIN)/graphrl plot $(EXP)/ablation --out outputs/figures --name ablation \
+		--statistic median --title "What each addition buys, 10 seeds (ablation)"
+	$(BIN)/graphrl placement $(EXP)/ablation/*/paper_s* \
+		$(EXP)/ablation/*/none_s* --out outputs/figures --name fig2_placement
 	$(BIN)/graphrl report outputs/figures
 
 clean:

@@ -388,3 +388,46 @@ def test_additions_run_when_switched_on(compose_cfg, puddle_task):
     assert agent.cones.recorded and agent.cones.pruned and agent.dead_ends.lowered
     assert len(agent.dead_ends.dead_ends) == agent.cones.recorded
     check_planners(agent)
+
+
+def test_graph_paper_is_algorithm_1_with_every_addition_off(compose_cfg, puddle_task,
+                                                            monkeypatch):
+    params = agent_params(compose_cfg("agent=graph_paper"))
+    assert {k: getattr(params, k) for k in ADDITIONS_OFF} == ADDITIONS_OFF
+    assert 0.0 < params.epsilon < 1.0  # line 13: stochastic, ε-greedy
+    for cls, method in ADDITION_METHODS:
+        monkeypatch.setattr(cls, method, lambda *a, **k: pytest.fail("an addition ran"))
+    agent = GraphAgent(puddle_task.prior, params, np.random.default_rng(0))
+    assert (agent.goal_bias, agent.shortcuts, agent.cones, agent.dead_ends,
+            agent.goal_variance, agent.rescoring) == (None,) * 6
+    assert agent.scorer.variance_rules == () and not agent.scorer.bound_mean
+    assert not agent.insertion.link_came_from
+    train(agent, puddle_task)
+    assert agent.graph.n_nodes > 20
+    check_planners(agent)
+
+
+@pytest.mark.parametrize("link", [True, False])
+def test_link_came_from_switch(compose_cfg, puddle_task, link):
+    agent = switched_agent(compose_cfg, puddle_task, link_came_from=link)
+    far = agent.insert_new_node(np.array([0.25, 0.9]), came_from=0).node  # 0.3 from x^S
+    assert (agent.graph.edge_id(far, 0) is not None) == link
+    assert (agent.graph.edge_id(0, far) is not None) == link
+
+
+@pytest.mark.parametrize("bound", [True, False])
+def test_bound_gp_mean_switch(compose_cfg, puddle_task, bound, monkeypatch):
+    from graphrl.agents.graph.exploration import GPPrediction
+    agent = switched_agent(compose_cfg, puddle_task, bound_gp_mean=bound)
+    prior = puddle_task.prior
+    pts = np.array([[0.5, 0.5], [0.96, 0.96]])  # outside and inside the goal x + y >= 1.9
+    v_hat = prior.optimistic_value(pts)
+    # a GP whose weights extrapolate 0.5 above the optimistic bound
+    monkeypatch.setattr(agent.scorer, "gp_predict",
+                        lambda p: GPPrediction(mean=prior.optimistic_value(p) + 0.5,
+                                               var=np.ones(len(p))))
+    score = agent.scorer.exploration_score(pts, 0)
+    r_hat = -prior.controller.planned_duration(agent.graph.positions[[0, 0]], pts)
+    # off: the raw mean, only kept <= 0 (the planners need exit costs >= 0)
+    expected = [v_hat[0], 0.0] if bound else np.minimum(v_hat + 0.5, 0.0)
+    np.testing.assert_allclose(score.exit_value, r_hat + expected)

@@ -165,3 +165,18 @@ def test_graph_snapshots_and_figure(compose_cfg, tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert (out / "g_graph.png").stat().st_size > 10_000 and (out / "g_graph.pdf").exists()
+
+
+def test_agent_summary_has_median_gap_ci_and_first_goal_time(sweep):
+    from graphrl.analysis.summary import agent_summary, summary_markdown
+    s = agent_summary(collect_runs([sweep])).set_index("agent")
+    # final gaps: seed 0 0.01/1.2, seed 1 0.03/1.2 (in %)
+    assert s.loc["graph", "gap_percent_median"] == pytest.approx(100 * 0.02 / 1.2)
+    assert (s.loc["graph", "gap_percent_median_ci_low"] == pytest.approx(100 * 0.01 / 1.2)
+            and s.loc["graph", "gap_percent_median_ci_high"] == pytest.approx(100 * 0.03 / 1.2))
+    assert s.loc["graph", "n_reached_goal"] == 2
+    # first evaluation reaching the goal: seed 0 at 10 s, seed 1 at 25 s
+    assert s.loc["graph", "time_to_goal_median"] == pytest.approx(17.5)
+    assert s.loc["graph", "n_found_goal"] == 2
+    md = summary_markdown(s.reset_index())
+    assert "1.67 [0.83, 2.50]" in md and "17.5 (2/2)" in md and "| 2/2 |" in md

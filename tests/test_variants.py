@@ -56,3 +56,67 @@ def test_unknown_goal_gives_no_value_estimate(compose_cfg):
     assert not task.prior.goal_known
     pts = np.random.default_rng(0).uniform(size=(5, 2))
     np.testing.assert_array_equal(task.prior.optimistic_value(pts), 0.0)
+
+
+def _sweep_values(name: str) -> dict[str, list[str]]:
+    """The comma-separated values of the groups an experiment file sweeps."""
+    import yaml
+    params = yaml.safe_load((Path(CONF_DIR) / "experiment" / f"{name}.yaml").read_text())
+    params = params.get("hydra", {}).get("sweeper", {}).get("params", {})
+    return {k: str(v).split(",") for k, v in params.items()
+            if k in ("agent", "task", "variant", "ablation")}
+
+
+@pytest.mark.parametrize("name", EXPERIMENTS)
+def test_every_swept_choice_of_every_experiment_composes(compose_cfg, name):
+    for group, values in _sweep_values(name).items():
+        for value in values:
+            check_config(compose_cfg(f"experiment={name}", f"{group}={value}"))
+
+
+def test_the_maze_figure_3_runs_on_the_maze_with_maze_grids(compose_cfg):
+    for name in ("fig3a", "fig3b"):
+        assert compose_cfg(f"experiment={name}").task.start == [0.1, 0.1]  # puddle_maze
+    agents = _sweep_values("fig3a")["agent"]
+    assert {"graph", "uniform_500", "uniform_1000", "td"} <= set(agents)
+    cells = [compose_cfg(f"agent={a}").agent.cells_per_axis ** 2
+             for a in agents if a.startswith("ps_maze_")]
+    assert len(cells) == 3 and cells == sorted(cells)
+    assert _sweep_values("fig3b")["variant"] == ["none", "noise", "unknown_goal"]
+
+
+def test_ablation_switches_one_addition_off_each(compose_cfg):
+    base = compose_cfg().agent
+    for value in _sweep_values("ablation")["ablation"]:
+        agent = compose_cfg("experiment=ablation", f"ablation={value}").agent
+        changed = {k for k in base if k != "name" and agent[k] != base[k]}
+        if value == "none":
+            assert not changed and agent.name == "graph"
+        elif value == "paper":
+            assert agent.name == "graph_paper" and len(changed) >= 8
+        else:
+            assert len(changed) == 1 and agent.name == f"graph-{value}", (value, changed)
+
+
+@pytest.mark.slow
+def test_maze_figure_3_sweeps_end_to_end(tmp_path):
+    """experiment=fig3a and fig3b, 1 seed, a short budget, then the figure and table."""
+    import subprocess
+    import sys
+    graphrl = str(Path(sys.executable).parent / "graphrl")
+    common = ["seed=0", "train.max_training_time=15", f"oracle.cache_dir={tmp_path / 'c'}",
+              "oracle.resolutions=[101,201]"]
+    for name in ("fig3a", "fig3b"):
+        out = tmp_path / name
+        proc = subprocess.run([graphrl, "train", "-m", f"experiment={name}", *common,
+                               f"hydra.sweep.dir={out}"], cwd=tmp_path, capture_output=True,
+                              text=True, timeout=900)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        n = len(_sweep_values(name)[{"fig3a": "agent", "fig3b": "variant"}[name]])
+        assert len(list(out.glob("*/metrics.parquet"))) == n
+        proc = subprocess.run([graphrl, "plot", str(out), "--out", str(tmp_path / "f"),
+                               "--name", name], cwd=tmp_path, capture_output=True, text=True,
+                              timeout=300)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        assert (tmp_path / "f" / f"{name}.png").exists()
+        assert "| puddle_maze | " in (tmp_path / "f" / f"{name}_summary.md").read_text()

@@ -80,6 +80,11 @@ def _tasks(curves: list[dict]) -> list[str]:
     return sorted({c["task"] for c in curves})
 
 
+def _style(i: int) -> str:
+    """Solid for the first ten curves, then dashed: the colour cycle repeats after ten."""
+    return ("-", "--", ":")[(i // 10) % 3]
+
+
 def _label(c: dict) -> str:
     return f"{c['agent']} (n={c['n']})"
 
@@ -94,7 +99,8 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
             color = f"C{i}"
             ax.fill_between(c["grid"], c["lo"], c["hi"], step="post", color=color,
                             alpha=0.25, linewidth=0)
-            ax.step(c["grid"], c["mean"], where="post", color=color, label=_label(c))
+            ax.step(c["grid"], c["mean"], where="post", color=color, label=_label(c),
+                    linestyle=_style(i))
         t_max = max(c["grid"][-1] for c in cs)
         ax.axhline(opt, color="black", linestyle="--", linewidth=0.8, label="optimal")
         ax.set_xlim(0, t_max)
@@ -143,7 +149,8 @@ def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
             # a lower return is a larger gap: the band's edges swap
             ax.fill_between(c["grid"], gap(c["hi"]), gap(c["lo"]), step="post", color=color,
                             alpha=0.25, linewidth=0)
-            ax.step(c["grid"], gap(c["mean"]), where="post", color=color, label=_label(c))
+            ax.step(c["grid"], gap(c["mean"]), where="post", color=color, label=_label(c),
+                    linestyle=_style(i))
         for g in GAP_THRESHOLDS:
             ax.axhline(g, color="0.6", linestyle=":", linewidth=0.7)
             ax.text(1.0, g, f" {g:g} %", transform=ax.get_yaxis_transform(), va="center",

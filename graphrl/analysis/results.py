@@ -43,6 +43,12 @@ SUMMARY_SCHEMA = pa.schema([
     ("final_return_ci_high", pa.float64()),
     ("final_return_ci_half_width", pa.float64()),
     ("gap_percent", pa.float64()),
+    ("gap_percent_median", pa.float64()),      # median over seeds of each seed's final gap
+    ("gap_percent_median_ci_low", pa.float64()),
+    ("gap_percent_median_ci_high", pa.float64()),
+    ("n_reached_goal", pa.int64()),             # seeds whose final policy reaches the goal
+    ("time_to_goal_median", pa.float64()),      # first evaluation that reached the goal
+    ("n_found_goal", pa.int64()),
     ("time_to_10pct_median", pa.float64()),
     ("n_within_10pct", pa.int64()),
     ("time_to_5pct_median", pa.float64()),

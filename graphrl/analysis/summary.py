@@ -170,6 +170,11 @@ def agent_summary(runs: pd.DataFrame) -> pd.DataFrame:
                "final_return_ci_high": float(hi),
                "final_return_ci_half_width": float(hi - lo) / 2.0,
                "gap_percent": float(gap_percent_of(mean, optimal))}
+        med, lo, hi = bootstrap_median_ci(g.gap_percent.to_numpy())
+        row |= {"gap_percent_median": float(med), "gap_percent_median_ci_low": float(lo),
+                "gap_percent_median_ci_high": float(hi),
+                "n_reached_goal": int(g.reached_goal.sum())}
+        row["time_to_goal_median"], row["n_found_goal"], _ = _median_of_reached(g.time_to_goal)
         for gap in GAP_THRESHOLDS:
             med, k, _ = _median_of_reached(g[f"time_to_{_pct(gap)}"])
             row[f"time_to_{_pct(gap)}_median"] = med
@@ -187,12 +192,17 @@ def summary_table(summary: pd.DataFrame) -> pa.Table:
 def summary_markdown(summary: pd.DataFrame) -> str:
     times = " | ".join(f"time to {g:g} % (s)" for g in GAP_THRESHOLDS)
     lines = [f"| task | agent | seeds | final return (mean ± 95 % CI) | gap to optimum % | "
+             f"final gap %, median [95 % CI] | reach the goal | first goal (s) | "
              f"{times} | nodes | wall per run (s) |",
-             "|" + "---|" * (7 + len(GAP_THRESHOLDS))]
+             "|" + "---|" * (10 + len(GAP_THRESHOLDS))]
     for _, r in summary.iterrows():
         cells = [str(r.task), str(r.agent), str(r.n_seeds),
                  f"{r.final_return_mean:.4f} ± {r.final_return_ci_half_width:.4f}",
-                 f"{r.gap_percent:.2f}"]
+                 f"{r.gap_percent:.2f}",
+                 f"{r.gap_percent_median:.2f} [{r.gap_percent_median_ci_low:.2f}, "
+                 f"{r.gap_percent_median_ci_high:.2f}]",
+                 f"{r.n_reached_goal}/{r.n_seeds}",
+                 f"{_fmt(r.time_to_goal_median, 1)} ({r.n_found_goal}/{r.n_seeds})"]
         cells += [f"{_fmt(r[f'time_to_{_pct(g)}_median'], 1)} "
                   f"({r[f'n_within_{_pct(g)}']}/{r.n_seeds})" for g in GAP_THRESHOLDS]
         cells += [f"{r.n_nodes_median:.0f}", f"{r.wall_time_median:.1f}"]
@@ -200,7 +210,9 @@ def summary_markdown(summary: pd.DataFrame) -> str:
     optima = ", ".join(f"{t} {o:.4f}" for t, o in
                        summary.groupby("task").optimal_return.first().items())
     lines += ["", f"optimal return (oracle): {optima}. CI: percentile bootstrap over "
-              f"seeds ({BOOTSTRAP_RESAMPLES} resamples); gap of the mean final return; times: "
-              "first evaluation within the gap, median over the seeds that got there (k/n); "
+              f"seeds ({BOOTSTRAP_RESAMPLES} resamples); gap of the mean final return, and the "
+              "median of the seeds' final gaps with its CI; reach the goal: final greedy "
+              "policy; times: first evaluation reaching the goal / within the gap, median "
+              "over the seeds that got there (k/n); "
               "nodes at the end and wall time: medians."]
     return "\n".join(lines)

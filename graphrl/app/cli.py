@@ -207,6 +207,46 @@ def plot(
 
 
 @app.command()
+def placement(
+    paths: Annotated[list[Path], typer.Argument(help="Run or sweep directories.")],
+    out: Annotated[Path, typer.Option(help="Directory for the table and figure.")] = Path(
+        "outputs/figures"),
+    name: Annotated[str, typer.Option(help="File name stem.")] = "placement",
+) -> None:
+    """Where the graph agent's nodes are (Fig. 2's claims): shares near the optimal route,
+    inside puddles and in the upper left, per snapshot time, median over seeds."""
+    import pandas as pd
+
+    from graphrl.analysis import placement as pl
+    from graphrl.analysis.results import write_text
+    from graphrl.app.main import build_run_task, load_run
+
+    runs = sorted({f.parent for p in paths for f in Path(p).rglob("graph_nodes.parquet")
+                   if (f.parent / "run.json").exists()})
+    if not runs:
+        fail(f"no finished graph runs under: {', '.join(map(str, paths))}")
+    rows, uniform, routes = [], {}, {}
+    for run in runs:
+        cfg, meta = load_run(run)
+        if meta["task"] not in routes:
+            task = build_run_task(cfg, label=meta["task"])
+            p = task.prior
+            routes[meta["task"]] = (pl.optimal_route(task.cost_rate, p.goal.signed_distance,
+                                                     p.lo, p.hi, p.start, task.blocked),
+                                    task.cost_rate)
+            uniform[meta["task"]] = pl.area_shares(*routes[meta["task"]], p.lo, p.hi)
+        rows += [r | {"run_dir": str(run)} for r in pl.placement_rows(run, *routes[meta["task"]])]
+    df = pd.DataFrame(rows)
+    parts = [pl.placement_markdown(df[df.task == t], uniform[t]) for t in sorted(uniform)]
+    markdown = "\n\n".join(parts)
+    write_text(markdown + "\n", out / f"{name}_summary.md")  # `graphrl report` collects it
+    df.to_parquet(out / f"{name}.parquet", index=False)
+    figures = pl.write_placement_figure(df, uniform, out, name)
+    typer.echo(markdown)
+    typer.echo(f"\nwrote {out / name}_summary.md, .parquet, " + ", ".join(f.name for f in figures))
+
+
+@app.command()
 def report(
     figures: Annotated[Path, typer.Argument(help="A directory `graphrl plot` wrote into.")] = Path(
         "outputs/figures"),

@@ -206,6 +206,10 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
             cfg.agent.schedule = cfg.schedule
         del cfg["schedule"]
     cfg.controller.pop("name", None)
+    if cfg.agent.get("kind") == "graph":
+        # runs from before these additions had switches: the behaviour they had then
+        cfg.agent.setdefault("link_came_from", True)
+        cfg.agent.setdefault("bound_gp_mean", True)
     for marker, kind, grids in _OLD_TASK_KINDS:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind

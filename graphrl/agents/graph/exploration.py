@@ -113,10 +113,12 @@ class ExplorationScorer:
         in_goal = (self.prior.in_goal(candidates) if self.prior.goal_known
                    else np.zeros(len(candidates), dtype=bool))
         # addition (bound_gp_mean): V̂ is an upper bound; the GP may only refine it downwards
-        # (its weights can extrapolate above it), and the value-to-go inside the goal is 0
+        # (its weights can extrapolate above it), and the value-to-go inside the goal is 0.
+        # Off, the mean is only kept <= 0 (every reward is negative, and the planners need
+        # exit costs >= 0: a mean above 0 stopped 22 of 40 runs of graph_paper)
         v_hat = (np.where(in_goal, 0.0,
                           np.minimum(pred.mean, self.prior.optimistic_value(candidates)))
-                 if self.bound_mean else pred.mean)
+                 if self.bound_mean else np.minimum(pred.mean, 0.0))
         var = pred.var
         for rule in self.variance_rules:
             var = rule(candidates, in_goal, var)
