@@ -54,6 +54,11 @@ figures: install
 		&& touch $(EXP)/fig3b/.complete)
 	$(BIN)/graphrl plot $(EXP)/fig3b --out outputs/figures --name fig3b \
 		--title "Maze puddle world: noise and unknown goal, 10 seeds (Fig. 3b)"
+	test -f $(EXP)/fig3b_unknown_long/.complete || ($(BIN)/graphrl train \
+		-m experiment=fig3b_unknown_long && touch $(EXP)/fig3b_unknown_long/.complete)
+	$(BIN)/graphrl plot $(EXP)/fig3b_unknown_long $(EXP)/fig3b/none_s* --out outputs/figures \
+		--name fig3b_unknown_long \
+		--title "Maze: unknown goal at 2700 s against the known goal at 900 s, 10 seeds"
 	test -f $(EXP)/fig3a_classic/.complete || ($(BIN)/graphrl train -m experiment=fig3a_classic \
 		&& touch $(EXP)/fig3a_classic/.complete)
 	$(BIN)/graphrl plot $(EXP)/fig3a_classic --out outputs/figures --name fig3a_classic \

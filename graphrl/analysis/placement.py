@@ -16,8 +16,9 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
+from graphrl.oracle import REFINE_SPACINGS
 from graphrl.oracle.fmm import solve_time_to_goal
-from graphrl.oracle.path import descend
+from graphrl.oracle.path import descend, refine, resample
 
 ROUTE_RADIUS = 0.1      # "near the optimal route": within this distance of it
 ROUTE_GRID = 501        # fast-marching grid of the route (its cell, 0.002, << ROUTE_RADIUS)
@@ -28,12 +29,23 @@ TIMES = (100.0, 200.0, 400.0)  # training times of the table (and the end)
 
 
 def optimal_route(cost_rate, goal_signed_distance, lo, hi, start, blocked=None,
-                  grid: int = ROUTE_GRID) -> np.ndarray:
+                  grid: int = ROUTE_GRID, in_goal=None, v_max: float = 1.0) -> np.ndarray:
     """The optimal route as a polyline: steepest descent of the fast-marching time-to-goal
-    from the start (the oracle's own first step, before its refinement)."""
+    from the start, then (given `in_goal`) refined in continuous space as the oracle does
+    (the grid's descent follows its 8 directions, up to ~0.07 off the optimum here)."""
     T, axes = solve_time_to_goal(cost_rate, goal_signed_distance, lo, hi, (grid,) * len(lo),
                                  blocked)
-    return np.vstack([np.asarray(start, dtype=float)[None], descend(T, axes, start)])
+    w = np.vstack([np.asarray(start, dtype=float)[None], descend(T, axes, start)])
+    if in_goal is None:
+        return w
+    rng = np.random.default_rng(0)
+    for spacing in REFINE_SPACINGS:
+        try:
+            w, _ = refine(resample(w, spacing), cost_rate, blocked, in_goal, np.asarray(lo),
+                          np.asarray(hi), v_max, rng, step=spacing / 2)
+        except ValueError:  # a resampled segment grazes an obstacle: keep the last path
+            continue
+    return w
 
 
 def distance_to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:

@@ -231,9 +231,9 @@ def placement(
         if meta["task"] not in routes:
             task = build_run_task(cfg, label=meta["task"])
             p = task.prior
-            routes[meta["task"]] = (pl.optimal_route(task.cost_rate, p.goal.signed_distance,
-                                                     p.lo, p.hi, p.start, task.blocked),
-                                    task.cost_rate)
+            route = pl.optimal_route(task.cost_rate, p.goal.signed_distance, p.lo, p.hi,
+                                     p.start, task.blocked, in_goal=p.in_goal, v_max=p.v_max)
+            routes[meta["task"]] = (route, task.cost_rate)
             uniform[meta["task"]] = pl.area_shares(*routes[meta["task"]], p.lo, p.hi)
         rows += [r | {"run_dir": str(run)} for r in pl.placement_rows(run, *routes[meta["task"]])]
     df = pd.DataFrame(rows)

@@ -2,4 +2,4 @@
 # The graph agent without one addition: ε-greedy with graph_paper's ε instead of ε = 0 (line 13 as written).
 agent:
   name: graph-epsilon
-  epsilon: 0.1
+  epsilon: 0.05
