@@ -134,9 +134,10 @@ def placement_markdown(df: pd.DataFrame, uniform: dict[str, float]) -> str:
                  f"{100 * uniform['in_puddle']:.1f} | {100 * uniform['upper_left']:.1f} |")
     lines.append("\nmedians over seeds; first goal: the first evaluation whose greedy policy "
                  "reached the goal; the route: steepest descent of the fast-marching "
-                 f"time-to-goal ({ROUTE_GRID}² grid); in puddles: cost rate > 1; upper left: "
-                 "x ≤ 0.55, y ≥ 0.89 (the maze's pocket above W3); last row: the share of "
-                 "the box's area (nodes spread uniformly).")
+                 f"time-to-goal ({ROUTE_GRID}² grid), refined as the oracle refines its path; "
+                 "in puddles: cost rate > 1; upper left: x ≤ 0.55, y ≥ 0.89 (on the maze the "
+                 "pocket above W3); last row: the share of the box's area (nodes spread "
+                 "uniformly).")
     return "\n".join(lines)
 
 

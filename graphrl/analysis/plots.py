@@ -129,7 +129,10 @@ def _finish(ax, ylabel: str, title: str | None, statistic: str = "mean") -> None
 
 def _legend(ax, statistic: str = "mean") -> None:
     """Below the axes, so no curve is ever hidden behind it at column width."""
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=2, frameon=False,
+    # one column when there are many curves: two columns of long labels overlap the
+    # neighbouring panel
+    ncol = 2 if len(ax.get_legend_handles_labels()[0]) <= 9 else 1
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=ncol, frameon=False,
               title=f"{statistic} over seeds, 95 % bootstrap CI", title_fontsize=7,
               handlelength=1.5, columnspacing=1.2)
 
