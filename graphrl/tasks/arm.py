@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from graphrl.params import ConfigError, positive, vector
-from graphrl.tasks.base import HiddenEnvironment, compiled_hold_agrees
+from graphrl.tasks.base import HiddenEnvironment, compiled_or_reference_hold
 from graphrl.tasks.goals import GoalRegion
 from graphrl.tasks.kernels import arm_path, arm_path_reward, tip_offsets
 
@@ -329,14 +329,7 @@ class ArmWorld(HiddenEnvironment):
     def hold(self, u: np.ndarray, dt: float) -> float:
         # the base class's hold with `advance` and `cost_rate` above, compiled except for
         # cos and sin (numpy's): the same float operations (graphrl/tasks/kernels.py)
-        cls = type(self)
-        if cls.advance is not ArmWorld.advance or cls.cost_rate is not ArmWorld.cost_rate:
-            return super().hold(u, dt)  # a subclass with other dynamics or costs
-        if self._compiled_agrees is None:
-            self._compiled_agrees = compiled_hold_agrees(self, self._compiled_hold)
-        if not self._compiled_agrees:
-            return super().hold(u, dt)
-        return self._compiled_hold(u, dt)
+        return compiled_or_reference_hold(self, ArmWorld, u, dt)
 
     def _compiled_hold(self, u: np.ndarray, dt: float) -> float:
         if self._consts is None:

@@ -67,6 +67,20 @@ def compiled_hold_agrees(world: HiddenEnvironment, compiled_hold) -> bool:
         world.state = saved
 
 
+def compiled_or_reference_hold(world: HiddenEnvironment, own: type, u: np.ndarray,
+                               dt: float) -> float:
+    """`world.hold` by the compiled `_compiled_hold` of its class `own`, unless a subclass
+    changes the dynamics or the costs, or the compiled step disagrees with numpy here."""
+    cls = type(world)
+    if cls.advance is not own.advance or cls.cost_rate is not own.cost_rate:
+        return HiddenEnvironment.hold(world, u, dt)  # a subclass with other dynamics or costs
+    if world._compiled_agrees is None:
+        world._compiled_agrees = compiled_hold_agrees(world, world._compiled_hold)
+    if not world._compiled_agrees:
+        return HiddenEnvironment.hold(world, u, dt)
+    return world._compiled_hold(u, dt)
+
+
 @dataclass(frozen=True)
 class ControllerParams:
     """The local controller's settings (values and reasons: graphrl/conf/controller/)."""

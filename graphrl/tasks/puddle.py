@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graphrl.params import one_of, positive, vector
-from graphrl.tasks.base import HiddenEnvironment, compiled_hold_agrees
+from graphrl.tasks.base import HiddenEnvironment, compiled_or_reference_hold
 from graphrl.tasks.goals import GoalParams
 from graphrl.tasks.kernels import puddle_hold
 
@@ -101,14 +101,7 @@ class PuddleWorld(HiddenEnvironment):
     def hold(self, u: np.ndarray, dt: float) -> float:
         # the base class's hold with `advance` and `cost_rate` above, compiled: the same
         # float operations (graphrl/tasks/kernels.py), without numpy's per-call overhead
-        cls = type(self)
-        if cls.advance is not PuddleWorld.advance or cls.cost_rate is not PuddleWorld.cost_rate:
-            return super().hold(u, dt)  # a subclass with other dynamics or costs
-        if self._compiled_agrees is None:
-            self._compiled_agrees = compiled_hold_agrees(self, self._compiled_hold)
-        if not self._compiled_agrees:
-            return super().hold(u, dt)
-        return self._compiled_hold(u, dt)
+        return compiled_or_reference_hold(self, PuddleWorld, u, dt)
 
     def _compiled_hold(self, u: np.ndarray, dt: float) -> float:
         if self._capsules is None:
