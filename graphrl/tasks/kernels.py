@@ -226,6 +226,21 @@ def _meets(pts, rect_lo, rect_hi) -> bool:
     return False
 
 
+@njit(cache=True, inline="always")
+def _stability_cost(pts, masses, total_mass: float, neutral, span, weight: float) -> float:
+    """c(q) at the configuration whose joint points are `pts` (stability_cost_rate's floats)."""
+    s = 0.0
+    for c in range(2):
+        # centre_of_mass: the links' midpoints weighted by their masses, in link order
+        com = 0.0
+        for j in range(3):
+            mid = (pts[j, c] + pts[j + 1, c]) / 2
+            com = masses[j] * mid if j == 0 else com + masses[j] * mid
+        excess = max(0.0, abs(com / total_mass) - neutral[c]) / span[c]
+        s = excess * excess if c == 0 else s + excess * excess
+    return 1.0 + weight * s
+
+
 @njit(cache=True)
 def arm_path_reward(path, cos, sin, lengths, masses, total_mass: float, rect_lo, rect_hi,
                     neutral, span, weight: float, dt: float):
@@ -242,31 +257,14 @@ def arm_path_reward(path, cos, sin, lengths, masses, total_mass: float, rect_lo,
         if rect_lo.shape[0] and _meets(pts, rect_lo, rect_hi):
             stop = i
             break
-        s = 0.0
-        for c in range(2):
-            # centre_of_mass: the links' midpoints weighted by their masses, in link order
-            com = 0.0
-            for j in range(3):
-                mid = (pts[j, c] + pts[j + 1, c]) / 2
-                com = masses[j] * mid if j == 0 else com + masses[j] * mid
-            excess = max(0.0, abs(com / total_mass) - neutral[c]) / span[c]
-            s = excess * excess if c == 0 else s + excess * excess
-        cost[i] = 1.0 + weight * s
+        cost[i] = _stability_cost(pts, masses, total_mass, neutral, span, weight)
     end = path[m - 1].copy()
     if stop < m:
         keep = max(stop - 1, 0)
         if stop == 0:
             # colliding at once: the whole interval is spent at the first configuration
             # (its cost is computed as for any free one)
-            s = 0.0
-            for c in range(2):
-                com = 0.0
-                for j in range(3):
-                    mid = (pts[j, c] + pts[j + 1, c]) / 2
-                    com = masses[j] * mid if j == 0 else com + masses[j] * mid
-                excess = max(0.0, abs(com / total_mass) - neutral[c]) / span[c]
-                s = excess * excess if c == 0 else s + excess * excess
-            cost[0] = 1.0 + weight * s
+            cost[0] = _stability_cost(pts, masses, total_mass, neutral, span, weight)
         for i in range(stop, m):
             cost[i] = cost[keep]
         end = path[keep].copy()
