@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -11,6 +12,8 @@ from typing import Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+from graphrl.params import ConfigError
 
 METRICS_SCHEMA = pa.schema([
     ("task", pa.string()),
@@ -96,8 +99,68 @@ def metrics_table(rows: Iterable[dict]) -> pa.Table:
     return pa.Table.from_pylist(rows, schema=METRICS_SCHEMA)
 
 
+class RunFileError(ConfigError):
+    """A run's file is missing, truncated or unreadable: one line naming the file."""
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip().splitlines()
+    return text[0] if text else type(err).__name__
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON object from a run directory, or RunFileError naming the file."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RunFileError(f"{path}: missing") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise RunFileError(f"{path}: truncated or not JSON ({_first_line(err)})") from None
+    if not isinstance(data, dict):
+        raise RunFileError(f"{path}: not a JSON object")
+    return data
+
+
+def read_parquet(path: Path) -> pa.Table:
+    """A parquet table from a run directory, or RunFileError naming the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise RunFileError(f"{path}: missing")
+    try:
+        return pq.read_table(path)
+    except (OSError, pa.ArrowException) as err:
+        raise RunFileError(f"{path}: truncated or not parquet ({_first_line(err)})") from None
+
+
+# run.json's `status`: written last, atomically; runs from before it existed count as completed
+COMPLETED, INTERRUPTED, FAILED = "completed", "interrupted", "failed"
+
+
+def run_status(meta: dict[str, Any]) -> str:
+    return str(meta.get("status", COMPLETED))
+
+
+def fingerprint(config: Any, drop: Iterable[str] = ()) -> str:
+    """A short hash of a plain config (dotted keys in `drop` left out): same config, same
+    fingerprint, whatever the key order."""
+    config = json.loads(json.dumps(config))  # tuples -> lists, as run.json holds them
+    for key in drop:
+        *parents, last = key.split(".")
+        node = config
+        for part in parents:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict):
+            node.pop(last, None)
+    blob = json.dumps(config, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
 def read_metrics(path: Path) -> pa.Table:
-    table = pq.read_table(path)
+    table = read_parquet(path)
+    missing = {"task", "agent", "seed", "training_time", "eval_return"} - set(table.column_names)
+    if missing:
+        raise RunFileError(f"{path}: not a metrics table (no {', '.join(sorted(missing))})")
     # runs written before the evaluation-rollout columns existed had one rollout each
     if "eval_rollouts" not in table.column_names:
         table = table.append_column("eval_rollouts", pa.array([1] * len(table), pa.int64()))

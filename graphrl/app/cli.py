@@ -3,7 +3,9 @@ arguments to Hydra entry points, so `-m`, `hydra.run.dir=...` and `--cfg job` al
 
 from __future__ import annotations
 
+import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
@@ -24,10 +26,11 @@ def fail(message: str) -> None:
     raise typer.Exit(2)
 
 
-def _overrides(args: list[str]) -> tuple[list[str], list[str]]:
-    """The config overrides among Hydra's arguments, and the config dirs to search too
-    (`--config-dir`, `hydra.searchpath=[...]`), so a user's own configs are pre-checked."""
-    out, search, flag = [], [], None
+def _overrides(args: list[str]) -> tuple[list[str], list[str], list[str]]:
+    """The config overrides among Hydra's arguments, the `hydra.*` overrides, and the config
+    dirs to search too (`--config-dir`, `hydra.searchpath=[...]`), so a user's own configs
+    are pre-checked."""
+    out, hydra_args, search, flag = [], [], [], None
     for a in args:
         if flag is not None:
             if flag in ("--config-dir", "-cd"):
@@ -39,44 +42,172 @@ def _overrides(args: list[str]) -> tuple[list[str], list[str]]:
             flag = a
         elif a.startswith("hydra.searchpath="):
             search.extend(s.strip() for s in a.split("=", 1)[1].strip("[]").split(",") if s)
-        elif not a.startswith("-") and not a.startswith("hydra.") and not a.startswith("hydra/"):
+        elif a.startswith(("hydra.", "hydra/", "+hydra.", "~hydra.")):
+            hydra_args.append(a)
+        elif not a.startswith("-"):
             out.append(a)
-    return out, search
+    return out, hydra_args, search
 
 
-def precheck(config_name: str, args: list[str]) -> None:
-    """Compose the config (first value of each sweep) and build it; one line on failure."""
+@dataclass
+class Job:
+    """One job of a sweep, as the pre-check composed it."""
+
+    num: int
+    overrides: list[str]
+    out: Path | None  # its run directory (None if it could not be resolved)
+    swept: frozenset[str] = frozenset()  # the keys the sweep varies: they name the job
+
+    @property
+    def name(self) -> str:
+        shown = [o for o in self.overrides if o.split("=", 1)[0] in self.swept]
+        return f"job {self.num} ({' '.join(shown or self.overrides)})"
+
+
+def _multirun(args: list[str]) -> bool:
+    return any(a in ("-m", "--multirun") for a in args)
+
+
+def _task_cfg(cfg):
+    """The composed config without its `hydra` node: what the run itself sees."""
+    from omegaconf import OmegaConf, open_dict
+
+    cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"]) \
+        if "hydra" in cfg else cfg
+    with open_dict(cfg):
+        cfg.pop("hydra", None)
+    return cfg
+
+
+def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] | None:
+    """Compose the config and build it; one line on failure. With `-m`, every job of the
+    sweep (the command line's and the config's `hydra.sweeper.params`, combined as Hydra's
+    sweeper combines them), then the oracle of each distinct task, once. Returns the jobs
+    and the sweep dir to pin (None if fixed), or None for a single run."""
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     from graphrl.app.config import CONF_DIR  # registers the schemas
-    from graphrl.app.main import build_run_task, check_config
     from graphrl.params import ConfigError
 
     if any(a in ("--help", "-h", "--hydra-help", "--info", "-i") for a in args):
-        return
+        return None
+    if any(a.split("=", 1)[0] in ("--shell-completion", "-sc") for a in args):
+        if not any(a.split("=", 1)[0] in ("install", "uninstall", "query") for a in args):
+            fail("--shell-completion needs one of install=SHELL, uninstall=SHELL or query=... "
+                 "(e.g. `graphrl train --shell-completion install=bash`)")
+        return None
     try:
-        overrides, search = _overrides(args)
-        parsed = OverridesParser.create().parse_overrides(overrides)
-        first = []
-        for o in parsed:
-            if o.is_sweep_override():
-                value = next(iter(o.sweep_string_iterator()), None)
-                first.append(f"{o.get_key_element()}={value}")
-            else:
-                first.append(o.input_line)
+        overrides, hydra_args, search = _overrides(args)
+        extra = list(hydra_args)
         if search:
-            first.append(f"hydra.searchpath=[{','.join(search)}]")
+            extra.append(f"hydra.searchpath=[{','.join(search)}]")
+        parser = OverridesParser.create()
+        parsed = parser.parse_overrides(overrides)
+        if not _multirun(args):
+            first = []
+            for o in parsed:
+                if o.is_sweep_override():
+                    value = next(iter(o.sweep_string_iterator()), None)
+                    first.append(f"{o.get_key_element()}={value}")
+                else:
+                    first.append(o.input_line)
+            with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+                cfg = compose(config_name=config_name,
+                              overrides=first + [e for e in extra if e.startswith("hydra.sea")])
+            _check(config_name, cfg, {})
+            return None
         with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-            cfg = compose(config_name=config_name, overrides=first)
-        if config_name == "train":
-            check_config(cfg)
-        else:
-            build_run_task(cfg)
+            fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
+            master = compose(config_name=config_name, overrides=fixed + extra,
+                             return_hydra_config=True)
+            return _check_sweep(config_name, master, overrides, extra, compose)
+    except typer.Exit:
+        raise
     except ConfigError as err:
         fail(str(err))
     except Exception as err:  # Hydra/OmegaConf composition errors: one line, exit 2
         fail(_one_line(err))
+    return None
+
+
+def _check(config_name: str, cfg, tasks: dict):
+    """Build the run's objects (the task once per distinct task config): ConfigError."""
+    from graphrl.app.config import plain
+    from graphrl.app.main import build_run_task, check_config
+
+    key = json.dumps([plain(cfg.get(k)) for k in ("task", "controller", "variant")],
+                     sort_keys=True)
+    if key not in tasks:
+        tasks[key] = build_run_task(cfg)
+    if config_name == "train":
+        check_config(cfg, tasks[key])
+    return tasks[key]
+
+
+def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str], compose):
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.core.utils import setup_globals
+    from omegaconf import OmegaConf, open_dict
+
+    from graphrl.app.config import plain
+    from graphrl.app.main import optimal_return, run_completed, task_spec
+    from graphrl.params import ConfigError
+
+    setup_globals()
+    params = [f"{k}={v}" for k, v in (master.hydra.sweeper.params or {}).items()]
+    parser = OverridesParser.create()
+    every = parser.parse_overrides(params + overrides)
+    swept = frozenset(o.get_key_element() for o in every if o.is_sweep_override())
+    (batch,) = BasicSweeper.split_arguments(every, None)
+    raw_dir = OmegaConf.to_container(master.hydra.sweep, resolve=False)["dir"]
+    sweep_dir = str(master.hydra.sweep.dir)
+    pin = None
+    if "${" in str(raw_dir) and not set("'\"\\") & set(sweep_dir):
+        # a time stamp: pin it, so the jobs go where the pre-check looked for them
+        pin = f"hydra.sweep.dir='{sweep_dir}'"
+        extra = [*extra, pin]
+    jobs, tasks, oracles, done = [], {}, {}, 0
+    for num, job_overrides in enumerate(batch):
+        job = Job(num, list(job_overrides), None, swept)
+        try:
+            full = compose(config_name=config_name, overrides=extra + job.overrides,
+                           return_hydra_config=True)
+            cfg = _task_cfg(full)
+            task = _check(config_name, cfg, tasks)
+        except ConfigError as err:
+            fail(f"{job.name}: {err}")
+        except Exception as err:
+            fail(f"{job.name}: {_one_line(err)}")
+        with open_dict(full):
+            full.hydra.job.num = num
+        try:
+            HydraConfig.instance().set_config(full)
+            job.out = Path(str(full.hydra.sweep.dir)) / str(full.hydra.sweep.subdir)
+        except Exception:
+            job.out = None
+        finally:
+            HydraConfig.instance().cfg = None
+        jobs.append(job)
+        if config_name != "train":
+            continue
+        if job.out is not None and run_completed(job.out, cfg):
+            done += 1
+        else:
+            key = json.dumps([task_spec(cfg), plain(cfg.oracle)], sort_keys=True)
+            oracles.setdefault(key, (job, cfg, task))
+    if done:
+        typer.echo(f"resume: {done} of {len(jobs)} jobs already completed in {sweep_dir}: "
+                   f"skipping them, running the other {len(jobs) - done}")
+    # the oracle of each distinct task, here and once, before any job starts
+    for job, cfg, task in oracles.values():
+        try:
+            optimal_return(cfg, task)
+        except ConfigError as err:
+            fail(f"{job.name}: {err}")
+    return jobs, pin
 
 
 def _one_line(err: BaseException) -> str:
@@ -94,29 +225,62 @@ def _one_line(err: BaseException) -> str:
 
 
 def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
+    from graphrl.app.main import interrupts
+
     sys.argv = [f"graphrl {name}", *args]
     try:
-        entry()
+        with interrupts():  # SIGTERM as Ctrl-C: a sweep's jobs write what they have
+            entry()
     except ValueError as err:  # Hydra's own command-line checks (e.g. -m with --cfg)
         fail(str(err).replace("\n", " "))
+    except KeyboardInterrupt:  # a sweep's launching process (a single run exits itself)
+        typer.echo("interrupted: the sweep stopped; re-run the same command to resume it "
+                   "(completed jobs are skipped)", err=True)
+        raise typer.Exit(130) from None
+
+
+def report_jobs(jobs: list[Job]) -> None:
+    """After a sweep: one line per job that did not complete, and exit 2 if any."""
+    from graphrl.analysis.results import COMPLETED, RunFileError, read_json, run_status
+
+    failed = 0
+    for job in jobs:
+        if job.out is None:
+            continue
+        try:
+            meta = read_json(job.out / "run.json")
+        except RunFileError as err:
+            meta = {"status": "failed", "error": f"no result ({err})"}
+        if run_status(meta) != COMPLETED:
+            failed += 1
+            reason = meta.get("error") or f"status: {run_status(meta)}"
+            typer.echo(f"error: {job.name} failed: {reason}", err=True)
+    if failed:  # re-running the same command redoes only these
+        raise typer.Exit(2)
+
+
+def _with_pin(args: list[str], checked) -> list[str]:
+    return [*args, checked[1]] if checked and checked[1] else list(args)
 
 
 @app.command(context_settings=PASS_THROUGH)
 def train(ctx: typer.Context) -> None:
     """Train an agent on a task: `graphrl train task=puddle seed=3` (Hydra overrides, -m sweeps)."""
-    precheck("train", list(ctx.args))
+    checked = precheck("train", list(ctx.args))
     from graphrl.app.main import train_main
 
-    _hand_to_hydra(train_main, "train", list(ctx.args))
+    _hand_to_hydra(train_main, "train", _with_pin(list(ctx.args), checked))
+    if checked:
+        report_jobs(checked[0])
 
 
 @app.command(context_settings=PASS_THROUGH)
 def oracle(ctx: typer.Context) -> None:
     """Optimal return of a task by second-order fast marching, with a refinement check."""
-    precheck("oracle", list(ctx.args))
+    checked = precheck("oracle", list(ctx.args))
     from graphrl.app.main import oracle_main
 
-    _hand_to_hydra(oracle_main, "oracle", list(ctx.args))
+    _hand_to_hydra(oracle_main, "oracle", _with_pin(list(ctx.args), checked))
 
 
 @app.command()

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
-import json
+import contextlib
+import fcntl
 import platform
 import shlex
+import shutil
+import signal
 import sys
 import time
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -18,11 +22,24 @@ from omegaconf import DictConfig, OmegaConf
 
 from graphrl import oracle as oracle_lib
 from graphrl.agents import agent_kind, make_agent, make_policy
-from graphrl.analysis.results import metrics_table, write_json, write_table
+from graphrl.analysis.results import (
+    COMPLETED,
+    FAILED,
+    INTERRUPTED,
+    RunFileError,
+    fingerprint,
+    metrics_table,
+    read_json,
+    read_parquet,
+    run_status,
+    write_json,
+    write_table,
+)
 from graphrl.analysis.summary import gap_percent_of
 from graphrl.app import config
-from graphrl.app.config import CONF_DIR, plain
+from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.params import ConfigError
+from graphrl.tasks.goals import Box, Disk, HalfPlane
 from graphrl.tasks.registry import Task, build_task
 from graphrl.training import Rollout, rollout, train
 
@@ -57,21 +74,125 @@ def task_spec(cfg: DictConfig) -> dict:
 
 
 def optimal_return(cfg: DictConfig, task: Task) -> dict:
+    """The cached oracle; computed under a file lock, so jobs that start together on a cold
+    cache compute it once (the others wait and read it)."""
     oracle = config.oracle_config(cfg)
     cache = Path(oracle.cache_dir)
     if not cache.is_absolute():
         cache = _origin() / cache
-    resolutions = oracle.resolutions or task.oracle_resolutions
-    return oracle_lib.cached(task, task_spec(cfg), cache, tuple(resolutions))
+    resolutions = tuple(oracle.resolutions or task.oracle_resolutions)
+    spec = task_spec(cfg)
+    cache.mkdir(parents=True, exist_ok=True)
+    lock = cache / f".{task.name}-{oracle_lib.task_key(spec, resolutions)}.lock"
+    with open(lock, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            return oracle_lib.cached(task, spec, cache, resolutions)
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
 
 
-def check_config(cfg: DictConfig) -> None:
+def oracle_warning(oracle: dict) -> str | None:
+    """One line when the oracle's refinement check failed: its optimum may be off."""
+    if oracle.get("converged", True):
+        return None
+    refined = " (the reference is its refined, executed path)" if "refined_return" in oracle \
+        else ""
+    return (f"warning: oracle of task {oracle.get('task', '?')} NOT converged: its two finest "
+            f"grids differ by {100 * oracle['refinement_difference']:.2f} % (check: "
+            f"{100 * oracle_lib.TOLERANCE:g} %); optimum {oracle['optimal_return']:.4f} "
+            f"may be off{refined}; raise oracle.resolutions")
+
+
+# top-level keys of the train config; `+key=...` on anything else is refused
+_TOP_KEYS = {f.name for f in fields(TrainConfig)}
+
+
+def _check_goal_in_box(task: Task) -> None:
+    p = task.prior
+    lo, hi = np.asarray(p.lo, float), np.asarray(p.hi, float)
+    goal = p.goal
+    box = f"the box [{', '.join(f'{v:g}' for v in lo)}] to [{', '.join(f'{v:g}' for v in hi)}]"
+    if isinstance(goal, Disk) and np.shape(goal.center) == lo.shape:
+        gap = float(np.linalg.norm(np.clip(goal.center, lo, hi) - goal.center))
+        if gap >= goal.radius:
+            raise ConfigError("task.goal", f": the disk at {np.asarray(goal.center).tolist()} "
+                                           f"with radius {goal.radius:g} lies outside {box}; "
+                                           "it must overlap the box")
+    elif isinstance(goal, Box) and np.shape(goal.lo) == lo.shape:
+        if np.any(np.asarray(goal.lo) > hi) or np.any(np.asarray(goal.hi) < lo):
+            raise ConfigError("task.goal", f": the box {np.asarray(goal.lo).tolist()} to "
+                                           f"{np.asarray(goal.hi).tolist()} lies outside {box}; "
+                                           "it must overlap the box")
+    elif isinstance(goal, HalfPlane) and np.shape(goal.a) == lo.shape:
+        a = np.asarray(goal.a, float)
+        best = float(np.sum(np.where(a > 0, a * hi, a * lo)))  # max of a.x over the box
+        if best < goal.b:
+            raise ConfigError("task.goal", f": the half-plane {a.tolist()}·x >= {goal.b:g} "
+                                           f"misses {box}; it must overlap the box")
+
+
+def check_config(cfg: DictConfig, task: Task | None = None) -> None:
     """Build everything a run needs, so errors surface before any work is done."""
-    build_run_task(cfg)
+    extra = sorted(set(cfg.keys()) - _TOP_KEYS - {"hydra"})
+    if extra:
+        raise ConfigError(extra[0], f" is not a config key (a `+` override adds only keys the "
+                                    f"config has); allowed: {', '.join(sorted(_TOP_KEYS))}")
+    seed = cfg.get("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigError("seed", f"={seed!r} is out of range: must be an integer >= 0")
+    _check_goal_in_box(task if task is not None else build_run_task(cfg))
     config.agent_params(cfg)
     config.budget(cfg)
     config.oracle_config(cfg)
     config.snapshot_config(cfg)
+
+
+# what a run's result does not depend on: left out of the fingerprint that decides whether
+# a finished run may be skipped when its sweep is re-run
+RESUME_IGNORES = ("progress",)
+
+
+def run_completed(run_dir: Path, cfg: DictConfig | dict) -> bool:
+    """Whether run_dir holds a completed run of exactly this config (its run.json is
+    written last, with status completed)."""
+    path = Path(run_dir) / "run.json"
+    if not path.is_file():
+        return False
+    try:
+        meta = read_json(path)
+    except RunFileError:
+        return False
+    return (run_status(meta) == COMPLETED and "config" in meta
+            and fingerprint(meta["config"], RESUME_IGNORES)
+            == fingerprint(plain(cfg), RESUME_IGNORES))
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by SIGINT or SIGTERM, after writing what it had."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+
+@contextlib.contextmanager
+def interrupts() -> Iterator[None]:
+    """SIGTERM (and SIGINT, also where a launcher ignores it) raise KeyboardInterrupt, so a
+    run can write what it has before it stops."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    try:
+        old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread: nothing to install
+        yield
+        return
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 @dataclass
@@ -118,19 +239,34 @@ class _ProgressBar:
     def close(self) -> None:
         if self.enabled:
             self.progress.stop()
+            self.enabled = False
 
 
 def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     """One training run; writes metrics, the agent's tables, the best path and run.json."""
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    check_config(cfg)
     task = build_run_task(cfg)
+    check_config(cfg, task)
+    # a stale result of an earlier attempt must never pass for this one's
+    (out / "run.json").unlink(missing_ok=True)
+    (out / "metrics.parquet").unlink(missing_ok=True)
+    if (out / "snapshots").is_dir():
+        shutil.rmtree(out / "snapshots")
     params = config.agent_params(cfg)
     seed = int(cfg.seed)
     agent_rng, run_rng = np.random.default_rng(seed).spawn(2)
     agent = make_agent(params, task.prior, agent_rng)
-    oracle = optimal_return(cfg, task)
+    try:
+        oracle = optimal_return(cfg, task)
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted: {out}: while computing the oracle, before training; "
+                          "nothing written") from None
+    warning = oracle_warning(oracle)
+    if warning:
+        print(warning, file=sys.stderr)
+    oracle_meta = {k: oracle[k] for k in ("optimal_return", "grid_size", "refinement_difference")}
+    oracle_meta["converged"] = bool(oracle.get("converged", True))
     budget = config.budget(cfg)
     variant = config.variant_params(cfg).name
     # one curve per agent preset and variant: "graph", "graph+noise", ...
@@ -138,6 +274,28 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     bar = _ProgressBar(bool(cfg.progress) and sys.stderr.isatty(), budget.max_training_time,
                        f"{task.name}/{label} seed {seed}")
     wall0 = time.perf_counter()
+    rows: list[dict] = []  # the evaluations so far, kept if the run is interrupted
+
+    def on_eval(row: dict) -> None:
+        rows.append(row)
+        bar.update(agent, row)
+
+    def meta(status: str, wall: float) -> dict:
+        last = rows[-1] if rows else {}
+        return {
+            "status": status, "seed": seed, "task": task.name, "agent": label,
+            "command": shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]]),
+            "overrides": (list(HydraConfig.get().overrides.task)
+                          if HydraConfig.initialized() else []),
+            "config": plain(cfg), "oracle": oracle_meta,
+            "final_return": last.get("eval_return"),
+            "gap_percent": (float(gap_percent_of(last["eval_return"], oracle["optimal_return"]))
+                            if last else None),
+            "reached_goal": last.get("eval_reached_goal"), "n_nodes": last.get("n_nodes"),
+            "training_time": agent.training_time, "episodes": agent.episode,
+            "wall_time": wall, "python": platform.python_version(), "numpy": np.__version__,
+        }
+
     try:
         snaps = config.snapshot_config(cfg)
 
@@ -152,10 +310,26 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
                        out / "snapshots" / name / "snapshot.json")
 
         result = train(task, agent, budget, seed, run_rng, oracle["optimal_return"], label,
-                       on_eval=lambda row: bar.update(agent, row),
+                       on_eval=on_eval,
                        on_episode=lambda: bar.update(agent),
                        snapshot_times=list(snaps.times),
                        on_snapshot=save_snapshot)
+    except KeyboardInterrupt:
+        bar.close()
+        wall = time.perf_counter() - wall0
+        # what the run learned so far: its evaluations, and the agent's tables if they can
+        # be read mid-episode; run.json last, saying where it stopped
+        if rows:
+            write_table(metrics_table(rows), out / "metrics.parquet")
+        with contextlib.suppress(Exception):
+            for stem, table in agent.tables().items():
+                if stem not in RUN_FILES:
+                    write_table(table, out / f"{stem}.parquet")
+        write_json(meta(INTERRUPTED, wall), out / "run.json")
+        raise Interrupted(
+            f"interrupted: {out}: stopped at training time {agent.training_time:.1f} s of "
+            f"{budget.max_training_time:g} s; {len(rows)} evaluations written "
+            "(metrics.parquet; run.json status: interrupted)") from None
     finally:
         bar.close()
     wall = time.perf_counter() - wall0
@@ -172,17 +346,8 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     summary = TrainSummary(out, last["eval_return"], oracle["optimal_return"],
                            last["eval_reached_goal"], last["n_nodes"], agent.training_time,
                            agent.episode, wall)
-    write_json({
-        "seed": seed, "task": task.name, "agent": label,
-        "command": shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]]),
-        "overrides": list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else [],
-        "config": plain(cfg), "oracle": {k: oracle[k] for k in
-                                         ("optimal_return", "grid_size", "refinement_difference")},
-        "final_return": summary.final_return, "gap_percent": summary.gap_percent,
-        "reached_goal": summary.reached_goal, "n_nodes": summary.n_nodes,
-        "training_time": summary.training_time, "episodes": summary.episodes,
-        "wall_time": wall, "python": platform.python_version(), "numpy": np.__version__,
-    }, out / "run.json")
+    # the completion marker: written last, atomically
+    write_json(meta(COMPLETED, wall), out / "run.json")
     return summary
 
 
@@ -217,16 +382,32 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def load_run(run_dir: Path) -> tuple[DictConfig, dict]:
+def load_run(run_dir: Path, finished_ok: bool = False) -> tuple[DictConfig, dict]:
+    """A run's config and run.json; RunFileError naming the file that is broken. Only a
+    completed run unless `finished_ok` (e.g. for plotting an interrupted run's graph)."""
     run_dir = Path(run_dir)
     cfg_path, meta_path = run_dir / ".hydra" / "config.yaml", run_dir / "run.json"
     if not meta_path.exists():
         raise ConfigError(f"run directory {str(run_dir)!r} is not a finished graphrl run "
                           "(missing run.json)")
-    meta = json.loads(meta_path.read_text())
+    meta = read_json(meta_path)
+    if not finished_ok and run_status(meta) != COMPLETED:
+        raise RunFileError(f"{meta_path}: the run did not complete (status: "
+                           f"{run_status(meta)})")
     # Hydra's snapshot when the run came through `graphrl train`; run.json keeps the same
     # config for runs made by calling run_train directly
-    cfg = OmegaConf.load(cfg_path) if cfg_path.exists() else OmegaConf.create(meta["config"])
+    if cfg_path.exists():
+        try:
+            cfg = OmegaConf.load(cfg_path)
+        except Exception as err:  # truncated or not YAML
+            first = str(err).strip().splitlines()[:1] or [type(err).__name__]
+            raise RunFileError(f"{cfg_path}: truncated or not YAML ({first[0]})") from None
+        if not isinstance(cfg, DictConfig) or "agent" not in cfg or "task" not in cfg:
+            raise RunFileError(f"{cfg_path}: not a graphrl train config (no agent or task)")
+    elif isinstance(meta.get("config"), dict):
+        cfg = OmegaConf.create(meta["config"])
+    else:
+        raise RunFileError(f"{cfg_path}: missing (and {meta_path} holds no config)")
     cfg = _upgrade(cfg)
     for stem in agent_kind(config.agent_params(cfg)).tables:
         if not (run_dir / f"{stem}.parquet").exists():
@@ -237,13 +418,17 @@ def load_run(run_dir: Path) -> tuple[DictConfig, dict]:
 
 def evaluate_run(run_dir: Path) -> tuple[Rollout, dict]:
     """Rebuild a finished run's task and greedy policy and execute it again."""
-    import pyarrow.parquet as pq
-
     cfg, meta = load_run(run_dir)
     task = build_run_task(cfg, label=meta["task"])
-    tables = {p.stem: pq.read_table(p) for p in sorted(Path(run_dir).glob("*.parquet"))
+    tables = {p.stem: read_parquet(p) for p in sorted(Path(run_dir).glob("*.parquet"))
               if p.stem not in RUN_FILES}
-    policy = make_policy(config.agent_params(cfg), tables, task.prior)
+    try:
+        policy = make_policy(config.agent_params(cfg), tables, task.prior)
+    except (KeyError, ValueError, TypeError, IndexError) as err:
+        if isinstance(err, ConfigError):
+            raise
+        raise RunFileError(f"{run_dir}: its agent tables ({', '.join(sorted(tables))}.parquet) "
+                           f"do not make a policy ({type(err).__name__}: {err})") from None
     _, run_rng = np.random.default_rng(int(cfg.seed)).spawn(2)
     _, eval_rng = run_rng.spawn(2)
     env = task.environment(eval_rng)
@@ -266,10 +451,45 @@ def _report_config_errors(fn):
     return wrapper
 
 
+def _multirun() -> bool:
+    return HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
+
+
+def _job_failed(cfg: DictConfig, out: Path, err: BaseException) -> None:
+    """A sweep's job that failed: say so in its run.json (the launching process reports it
+    when the other jobs have finished) instead of taking the other jobs down."""
+    message = str(err) if isinstance(err, ConfigError) else f"{type(err).__name__}: {err}"
+    message = " ".join(message.split())
+    with contextlib.suppress(Exception):
+        write_json({"status": FAILED, "error": message, "config": plain(cfg),
+                    "seed": cfg.get("seed")}, out / "run.json")
+
+
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train")
 @_report_config_errors
-def train_main(cfg: DictConfig) -> float:
-    s = run_train(cfg, HydraConfig.get().runtime.output_dir)
+def train_main(cfg: DictConfig) -> float | None:
+    out = Path(HydraConfig.get().runtime.output_dir)
+    if _multirun():
+        # one job of a sweep: skipped when it completed before (a re-run sweep resumes);
+        # never raises, so joblib does not cancel the other jobs
+        if run_completed(out, cfg):
+            return None
+        try:
+            with interrupts():
+                s = run_train(cfg, out)
+        except Interrupted as err:
+            print(err.message, file=sys.stderr)
+            return None
+        except Exception as err:
+            _job_failed(cfg, out, err)
+            return None
+    else:
+        try:
+            with interrupts():
+                s = run_train(cfg, out)
+        except Interrupted as err:
+            print(err.message, file=sys.stderr)
+            raise SystemExit(130) from None
     print(f"{s.run_dir}: return {s.final_return:.4f} (optimum {s.optimal_return:.4f}, "
           f"gap {s.gap_percent:.2f} %), goal {'reached' if s.reached_goal else 'NOT reached'}, "
           f"{s.n_nodes} nodes, {s.episodes} episodes, training time {s.training_time:.0f} s, "
