@@ -6,16 +6,15 @@ depth, which the agent itself never sees.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
-import pyarrow.parquet as pq
 from matplotlib import rc_context
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
 from graphrl.analysis.plots import STYLE, save_figure
+from graphrl.analysis.results import read_json, read_parquet
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 
 
@@ -24,11 +23,11 @@ def snapshot_dirs(run_dir: Path) -> list[tuple[str, Path]]:
     run_dir = Path(run_dir)
     snaps = []
     for d in sorted((run_dir / "snapshots").glob("*")):
-        meta = json.loads((d / "snapshot.json").read_text())
+        meta = read_json(d / "snapshot.json")
         snaps.append((meta["training_time"], d.name, d))
     snaps.sort()
     out = [(_label(name, t), d) for t, name, d in snaps]
-    final = json.loads((run_dir / "run.json").read_text())
+    final = read_json(run_dir / "run.json")
     out.append((f"final (t = {final['training_time']:.0f} s)", run_dir))
     return out
 
@@ -61,8 +60,8 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
     for k, (ax, (label, d)) in enumerate(zip(axes, panels, strict=True)):
         ax.imshow(depth, origin="lower", extent=(0, 1, 0, 1), cmap="Blues",
                   vmin=0, vmax=max(depth.max(), 1e-9), interpolation="bilinear")
-        nodes = pq.read_table(d / "graph_nodes.parquet").to_pandas()
-        edges = pq.read_table(d / "graph_edges.parquet").to_pandas()
+        nodes = read_parquet(d / "graph_nodes.parquet").to_pandas()
+        edges = read_parquet(d / "graph_edges.parquet").to_pandas()
         pos = nodes[["x0", "x1"]].to_numpy()
         vis = edges[edges.visited]
         segs = np.stack([pos[vis.src.to_numpy()], pos[vis.dst.to_numpy()]], axis=1)
@@ -71,9 +70,9 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
         ax.plot(pos[:, 0], pos[:, 1], ".", color="k", markersize=1.2)
         targets = d / "graph_targets.parquet"
         if targets.exists():
-            t = pq.read_table(targets).to_pandas()
+            t = read_parquet(targets).to_pandas()
             ax.plot(t.x0, t.x1, ".", color="tab:orange", markersize=0.8)
-        path = pq.read_table(d / "best_path.parquet").to_pandas()
+        path = read_parquet(d / "best_path.parquet").to_pandas()
         ax.plot(path.x0, path.x1, color="red", linewidth=1.2)
         ax.plot(*task.prior.start, "o", color="tab:green", markersize=3)
         _goal_patch(ax, task.prior.goal)

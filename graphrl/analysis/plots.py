@@ -20,6 +20,7 @@ from graphrl.analysis.summary import (
 )
 
 STATISTICS = {"mean": bootstrap_mean_ci, "median": bootstrap_median_ci}
+END_SLACK = 0.01  # runs ending within this fraction of a group's longest run count as full
 
 COLUMN = (3.5, 2.6)  # inches: one column of a two-column paper
 DPI = 300
@@ -43,17 +44,31 @@ def step_resample(times, values, grid) -> np.ndarray:
 
 
 def agent_curves(runs: pd.DataFrame, statistic: str = "mean") -> list[dict]:
-    """Per task and agent preset: the common time grid (every evaluation time, up to the end
-    of the shortest run so each point averages all seeds), the seeds' step functions on it,
-    their mean and 95 % bootstrap band."""
+    """Per task and group (an agent preset, and the keys in which its config differs from
+    the other groups): the time grid (every evaluation time, up to the end of the group's
+    longest run), the seeds' step functions on it, their statistic and 95 % bootstrap band
+    over the seeds still running at each time, and the group's own optimum."""
     curves = []
-    for (task, agent), group in runs.groupby(["task", "agent"], sort=True):
+    key = "group" if "group" in runs else "agent"
+    for (task, agent), group in runs.groupby(["task", key], sort=True):
         per = [r for _, r in group.groupby("run_dir", sort=True)]
-        t_end = min(r.training_time.max() for r in per)
+        ends = np.array([r.training_time.max() for r in per])
+        t_end = float(ends.max())
         grid = np.unique(np.concatenate([[0.0, t_end], group.training_time.to_numpy()]))
         grid = grid[grid <= t_end]
         ys = np.stack([step_resample(r.training_time, r.eval_return, grid) for r in per])
-        mean, lo, hi = STATISTICS[statistic](ys)
+        mean, lo, hi = np.empty(len(grid)), np.empty(len(grid)), np.empty(len(grid))
+        # one stretch per set of runs still going: all of them up to the shortest one's end
+        # (a run that ended within 1 % of the longest one ran its budget: its last
+        # episode merely stopped a little earlier)
+        ends = np.where(ends >= (1.0 - END_SLACK) * t_end, t_end, ends)
+        running = ends[None, :] >= grid[:, None]
+        running[0] = True
+        for pattern in np.unique(running, axis=0):
+            at = np.all(running == pattern, axis=1)
+            m, low, high = STATISTICS[statistic](ys[np.ix_(pattern, at)])
+            mean[at], lo[at], hi[at] = m, low, high
+        ys = np.where(running.T, ys, np.nan)
         curves.append({"task": task, "agent": agent, "n": len(per), "grid": grid, "runs": ys,
                        "statistic": statistic,
                        "mean": mean, "lo": lo, "hi": hi,
@@ -94,19 +109,25 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
     fig, axes = _figure(len(tasks))
     for ax, task in zip(axes, tasks, strict=True):
         cs = [c for c in curves if c["task"] == task]
-        opt = float(np.median([c["optimal"] for c in cs]))
+        optima = [c["optimal"] for c in cs]
+        shared = bool(np.allclose(optima, optima[0], rtol=1e-12, atol=0.0))
+        opt = optima[0] if shared else float(min(optima))
         for i, c in enumerate(cs):
             color = f"C{i}"
             ax.fill_between(c["grid"], c["lo"], c["hi"], step="post", color=color,
                             alpha=0.25, linewidth=0)
             ax.step(c["grid"], c["mean"], where="post", color=color, label=_label(c),
                     linestyle=_style(i))
+            if not shared:  # each group against its own optimum
+                ax.axhline(c["optimal"], color=color, linestyle="--", linewidth=0.8,
+                           label=f"optimal ({c['agent']})")
         t_max = max(c["grid"][-1] for c in cs)
-        ax.axhline(opt, color="black", linestyle="--", linewidth=0.8, label="optimal")
+        if shared:
+            ax.axhline(opt, color="black", linestyle="--", linewidth=0.8, label="optimal")
         ax.set_xlim(0, t_max)
         lowest = min(float(c["lo"].min()) for c in cs)
         if opt < 0:
-            top = max(opt, max(float(c["hi"].max()) for c in cs))
+            top = max(max(optima), max(float(c["hi"].max()) for c in cs))
             ax.set_ylim(Y_CUT * opt, top + 0.05 * abs(opt))
             if lowest < Y_CUT * opt:  # say so in the legend: curves leave the axis
                 note = (f"axis cut at {Y_CUT:g} × optimum\n(lower, down to {lowest:.1f}:"

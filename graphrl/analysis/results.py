@@ -32,7 +32,9 @@ METRICS_SCHEMA = pa.schema([
 ])
 
 # every run's metrics, collected by `graphrl plot`: one row per evaluation, plus its run
-COLLECTED_SCHEMA = METRICS_SCHEMA.append(pa.field("run_dir", pa.string()))
+# (and its group: one config but the seed, named by the keys in which groups differ)
+COLLECTED_SCHEMA = METRICS_SCHEMA.append(pa.field("run_dir", pa.string())).append(
+    pa.field("group", pa.string()))
 
 # `graphrl plot` summary: one row per task and agent preset; times are medians over the
 # seeds that got within the gap (n_within_* of n_seeds), NaN if none did
@@ -60,6 +62,7 @@ SUMMARY_SCHEMA = pa.schema([
     ("n_within_2pct", pa.int64()),
     ("n_nodes_median", pa.float64()),
     ("wall_time_median", pa.float64()),
+    ("oracle_converged", pa.bool_()),           # the optimum passed the refinement check
 ])
 
 

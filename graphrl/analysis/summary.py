@@ -3,7 +3,6 @@ and per agent preset with bootstrap confidence intervals (`graphrl plot`)."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -11,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, read_metrics
+from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA
 
 # "time to within x % of the optimum" is reported for these gaps
 GAP_THRESHOLDS = (10.0, 5.0, 2.0)
@@ -26,22 +25,20 @@ def metrics_files(root: Path) -> list[Path]:
     return sorted(root.rglob("metrics.parquet"))
 
 
-def collect_runs(paths: Iterable[Path]) -> pd.DataFrame:
-    """Every metrics.parquet under the given run or sweep directories, as one frame
-    (COLLECTED_SCHEMA columns plus run_wall_time, the run's wall time from run.json)."""
-    frames = []
-    for root in paths:
-        for f in metrics_files(root):
-            df = read_metrics(f).to_pandas()
-            meta = f.parent / "run.json"
-            df["run_dir"] = str(f.parent)
-            df["run_wall_time"] = (json.loads(meta.read_text())["wall_time"]
-                                   if meta.exists() else df["wall_time"].max())
-            frames.append(df)
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+def collect_runs(paths: Iterable[Path], include_unfinished: bool = False,
+                 warn=None) -> pd.DataFrame:
+    """Every completed run under the given run or sweep directories, as one frame
+    (COLLECTED_SCHEMA columns plus run_wall_time, the run's wall time from run.json, and
+    `group`: runs of one config but the seed, named by the keys in which groups differ).
+    Unfinished and broken runs below a directory are skipped with a warning line each."""
+    from graphrl.analysis.runs import collect
+
+    return collect(paths, include_unfinished, **({"warn": warn} if warn else {}))
 
 
 def collected_table(runs: pd.DataFrame) -> pa.Table:
+    runs = runs.assign(group=[_group(r) for _, r in runs.iterrows()]) \
+        if "group" not in runs else runs
     return pa.Table.from_pandas(runs[COLLECTED_SCHEMA.names], schema=COLLECTED_SCHEMA,
                                 preserve_index=False)
 
@@ -73,7 +70,7 @@ def per_run(runs: pd.DataFrame) -> pd.DataFrame:
         run = run.sort_values("training_time", kind="stable")
         last = run.iloc[-1]
         row = {
-            "task": last["task"], "agent": last["agent"], "seed": int(last["seed"]),
+            "task": last["task"], "agent": _group(last), "seed": int(last["seed"]),
             "final_return": last["eval_return"], "optimal_return": last["optimal_return"],
             "gap_percent": gap_percent_of(last["eval_return"], last["optimal_return"]),
             "reached_goal": bool(last["eval_reached_goal"]),
@@ -82,9 +79,40 @@ def per_run(runs: pd.DataFrame) -> pd.DataFrame:
         for g in GAP_THRESHOLDS:
             row[f"time_to_{_pct(g)}"] = first_time(run, g)
         row.update({"n_nodes": int(last["n_nodes"]), "wall_time": float(last["run_wall_time"]),
+                    "oracle_converged": bool(last.get("oracle_converged", True)),
                     "run_dir": run_dir})
         rows.append(row)
     return pd.DataFrame(rows).sort_values(["task", "agent", "seed"]).reset_index(drop=True)
+
+
+def _group(row) -> str:
+    """The run's group (its agent preset, plus the keys in which its config differs from
+    other groups of that preset); the preset alone for frames made without `collect_runs`."""
+    group = row.get("group") if hasattr(row, "get") else None
+    return str(group) if isinstance(group, str) and group else str(row["agent"])
+
+
+def _optima_note(table: pd.DataFrame) -> str:
+    """Each group's own optimum (one number when they agree), marked when the oracle's
+    refinement check failed."""
+    parts = []
+    for (task, agent), g in table.groupby(["task", "agent"], sort=True):
+        opt = float(g.optimal_return.median())
+        ok = bool(g.oracle_converged.all()) if "oracle_converged" in g else True
+        parts.append((task, agent, opt, ok))
+    per_task: dict[str, set] = {}
+    for task, _, opt, _ in parts:
+        per_task.setdefault(task, set()).add(round(opt, 12))
+    out = []
+    for task in sorted(per_task):
+        mine = [p for p in parts if p[0] == task]
+        mark = "" if all(p[3] for p in mine) else " (oracle NOT converged)"
+        if len(per_task[task]) == 1:
+            out.append(f"{task} {mine[0][2]:.4f}{mark}")
+        else:
+            out.extend(f"{task}/{a} {o:.4f}" + ("" if ok else " (oracle NOT converged)")
+                       for _, a, o, ok in mine)
+    return ", ".join(out)
 
 
 def bootstrap_mean_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
@@ -155,7 +183,7 @@ def seed_table(runs: pd.DataFrame) -> str:
                      f"{g.wall_time.median():.1f} |")
     lines.append("\ntime columns of the median rows: median over the seeds that got there "
                  "(k/n of them)")
-    lines.append(f"optimal return (oracle): {table.optimal_return.iloc[0]:.4f}")
+    lines.append(f"optimal return (oracle): {_optima_note(table)}")
     return "\n".join(lines)
 
 
@@ -181,6 +209,7 @@ def agent_summary(runs: pd.DataFrame) -> pd.DataFrame:
             row[f"n_within_{_pct(gap)}"] = k
         row["n_nodes_median"] = float(g.n_nodes.median())
         row["wall_time_median"] = float(g.wall_time.median())
+        row["oracle_converged"] = bool(g.oracle_converged.all())
         rows.append(row)
     return pd.DataFrame(rows, columns=SUMMARY_SCHEMA.names)
 
@@ -207,8 +236,7 @@ def summary_markdown(summary: pd.DataFrame) -> str:
                   f"({r[f'n_within_{_pct(g)}']}/{r.n_seeds})" for g in GAP_THRESHOLDS]
         cells += [f"{r.n_nodes_median:.0f}", f"{r.wall_time_median:.1f}"]
         lines.append("| " + " | ".join(cells) + " |")
-    optima = ", ".join(f"{t} {o:.4f}" for t, o in
-                       summary.groupby("task").optimal_return.first().items())
+    optima = _optima_note(summary)
     lines += ["", f"optimal return (oracle): {optima}. CI: percentile bootstrap over "
               f"seeds ({BOOTSTRAP_RESAMPLES} resamples); gap of the mean final return, and the "
               "median of the seeds' final gaps with its CI; reach the goal: final greedy "

@@ -290,6 +290,10 @@ def evaluate(run_dir: Annotated[Path, typer.Argument(
     from graphrl.app.main import evaluate_run
     from graphrl.params import ConfigError
 
+    if run_dir.is_file():  # `graphrl evaluate run/run.json`: the run it belongs to
+        if run_dir.name != "run.json":
+            fail(f"{str(run_dir)!r} is a file: give a run directory (or its run.json)")
+        run_dir = run_dir.parent
     if not run_dir.is_dir():
         fail(f"run directory {str(run_dir)!r} does not exist")
     try:
@@ -302,18 +306,36 @@ def evaluate(run_dir: Annotated[Path, typer.Argument(
                f"seed {meta['seed']})")
 
 
-@app.command()
-def summary(paths: Annotated[list[Path], typer.Argument(
-        help="Run or sweep directories.")]) -> None:
-    """Table of finished runs: final return, gap to the optimum, times to 5 % / 2 %, nodes."""
-    from graphrl.analysis.summary import collect_runs, seed_table
+INCLUDE_UNFINISHED = typer.Option(
+    "--include-unfinished", help="Also interrupted and unfinished runs (their metrics so far).")
+
+
+def _collect(paths: list[Path], include_unfinished: bool):
+    """The runs under paths, grouped; one line naming a broken file given as a run."""
+    from graphrl.analysis.summary import collect_runs
+    from graphrl.params import ConfigError
 
     for p in paths:
         if not p.exists():
             fail(f"path {str(p)!r} does not exist")
-    runs = collect_runs(paths)
+    try:
+        runs = collect_runs(paths, include_unfinished,
+                            warn=lambda message: typer.echo(message, err=True))
+    except ConfigError as err:
+        fail(str(err))
     if runs.empty:
         fail(f"no finished runs (metrics.parquet) under: {', '.join(map(str, paths))}")
+    return runs
+
+
+@app.command()
+def summary(paths: Annotated[list[Path], typer.Argument(
+        help="Run or sweep directories.")],
+        include_unfinished: Annotated[bool, INCLUDE_UNFINISHED] = False) -> None:
+    """Table of finished runs: final return, gap to the optimum, times to 5 % / 2 %, nodes."""
+    from graphrl.analysis.summary import seed_table
+
+    runs = _collect(paths, include_unfinished)
     typer.echo(seed_table(runs))
 
 
@@ -328,6 +350,7 @@ def plot(
     statistic: Annotated[str, typer.Option(
         help="Curve over seeds: mean, or median (robust to a seed that never reaches the "
              "goal).")] = "mean",
+    include_unfinished: Annotated[bool, INCLUDE_UNFINISHED] = False,
 ) -> None:
     """Learning curves (mean or median over seeds, 95 % bootstrap band) and a summary
     table per agent."""
@@ -340,27 +363,29 @@ def plot(
     from graphrl.analysis.results import write_table, write_text
     from graphrl.analysis.summary import (
         agent_summary,
-        collect_runs,
         collected_table,
         summary_markdown,
         summary_table,
     )
+    from graphrl.params import ConfigError
 
-    runs = collect_runs(paths)
-    if runs.empty:
-        fail(f"no finished runs (metrics.parquet) under: {', '.join(map(str, paths))}")
+    runs = _collect(paths, include_unfinished)
     if name is None:
         name = paths[0].resolve().name if len(paths) == 1 else "curves"
     write_table(collected_table(runs), out / f"{name}_runs.parquet")
     figures = write_figures(runs, out, name, title, statistic)
+    plotted = set(runs.run_dir)
     for p in paths:  # a run with graph snapshots also gets the Fig. 2 panels
-        if (p / "snapshots").is_dir() and (p / "run.json").exists():
+        if (p / "snapshots").is_dir() and (p / "run.json").exists() and str(p) in plotted:
             from graphrl.analysis.graph_plots import write_graph_figure
             from graphrl.app.main import build_run_task, load_run
 
-            cfg, meta = load_run(p)
-            figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
-                                          f"{name}_graph", title)
+            try:
+                cfg, meta = load_run(p, finished_ok=include_unfinished)
+                figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
+                                              f"{name}_graph", title)
+            except ConfigError as err:
+                fail(str(err))
     summary = agent_summary(runs)
     markdown = summary_markdown(summary)
     write_table(summary_table(summary), out / f"{name}_summary.parquet")
