@@ -38,48 +38,41 @@ seeds: install
 	$(BIN)/graphrl train -m 'seed=range(10)' progress=false hydra.sweep.dir=$(SEEDS_DIR)
 	$(BIN)/graphrl summary $(SEEDS_DIR)
 
-# The paper's figures under outputs/figures/, from nothing: each experiment runs only if
-# its results are missing (a finished experiment leaves a .complete marker), then plots.
+# The paper's figures under outputs/figures/, from nothing. Every experiment is a sweep
+# into a fixed directory, so re-running resumes it per job: a job whose run.json says
+# `completed` for the same config is skipped, the others (never run, interrupted, failed)
+# run again. Then the plots.
 EXP := outputs/experiments
 figures: install
-	test -f $(EXP)/fig2/.complete || ($(BIN)/graphrl train experiment=fig2 \
-		&& touch $(EXP)/fig2/.complete)
+	$(BIN)/graphrl train -m experiment=fig2
 	$(BIN)/graphrl plot $(EXP)/fig2 --out outputs/figures --name fig2 \
 		--title "Maze puddle world, seed 0 (Fig. 2)"
-	test -f $(EXP)/fig3a/.complete || ($(BIN)/graphrl train -m experiment=fig3a \
-		&& touch $(EXP)/fig3a/.complete)
+	$(BIN)/graphrl train -m experiment=fig3a
 	$(BIN)/graphrl plot $(EXP)/fig3a --out outputs/figures --name fig3a \
 		--title "Maze puddle world, 10 seeds (Fig. 3a)"
-	test -f $(EXP)/fig3b/.complete || ($(BIN)/graphrl train -m experiment=fig3b \
-		&& touch $(EXP)/fig3b/.complete)
+	$(BIN)/graphrl train -m experiment=fig3b
 	$(BIN)/graphrl plot $(EXP)/fig3b --out outputs/figures --name fig3b \
 		--title "Maze puddle world: noise and unknown goal, 10 seeds (Fig. 3b)"
-	test -f $(EXP)/fig3b_unknown_long/.complete || ($(BIN)/graphrl train \
-		-m experiment=fig3b_unknown_long && touch $(EXP)/fig3b_unknown_long/.complete)
+	$(BIN)/graphrl train -m experiment=fig3b_unknown_long
 	$(BIN)/graphrl plot $(EXP)/fig3b_unknown_long $(EXP)/fig3b/none_s* --out outputs/figures \
 		--name fig3b_unknown_long \
 		--title "Maze: unknown goal at 2700 s against the known goal at 900 s, 10 seeds"
-	test -f $(EXP)/fig3a_classic/.complete || ($(BIN)/graphrl train -m experiment=fig3a_classic \
-		&& touch $(EXP)/fig3a_classic/.complete)
+	$(BIN)/graphrl train -m experiment=fig3a_classic
 	$(BIN)/graphrl plot $(EXP)/fig3a_classic --out outputs/figures --name fig3a_classic \
 		--title "Classic puddle world, 10 seeds (Fig. 3a's comparison)"
-	test -f $(EXP)/fig3b_classic/.complete || ($(BIN)/graphrl train -m experiment=fig3b_classic \
-		&& touch $(EXP)/fig3b_classic/.complete)
+	$(BIN)/graphrl train -m experiment=fig3b_classic
 	$(BIN)/graphrl plot $(EXP)/fig3b_classic --out outputs/figures --name fig3b_classic \
 		--title "Classic puddle world: noise and unknown goal, 10 seeds (Fig. 3b's variants)"
-	test -f $(EXP)/fig5/.complete || ($(BIN)/graphrl train -m experiment=fig5 \
-		&& touch $(EXP)/fig5/.complete)
+	$(BIN)/graphrl train -m experiment=fig5
 	$(BIN)/graphrl plot $(EXP)/fig5 --out outputs/figures --name fig5 --statistic median \
 		--title "3-link arm, 10 seeds (Fig. 5)"
 	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
 		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
-	test -f $(EXP)/graph_paper_epsilon/.complete || ($(BIN)/graphrl train \
-		-m experiment=graph_paper_epsilon && touch $(EXP)/graph_paper_epsilon/.complete)
+	$(BIN)/graphrl train -m experiment=graph_paper_epsilon
 	$(BIN)/graphrl plot $(EXP)/graph_paper_epsilon --out outputs/figures \
 		--name graph_paper_epsilon --statistic median \
 		--title "Algorithm 1 as written: the choice of epsilon, 5 seeds"
-	test -f $(EXP)/ablation/.complete || ($(BIN)/graphrl train -m experiment=ablation \
-		&& touch $(EXP)/ablation/.complete)
+	$(BIN)/graphrl train -m experiment=ablation
 	$(BIN)/graphrl plot $(EXP)/ablation --out outputs/figures --name ablation \
 		--statistic median --title "What each addition buys, 10 seeds (ablation)"
 	$(BIN)/graphrl placement $(EXP)/ablation/*/paper_s* \

@@ -150,7 +150,7 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
     from hydra.core.hydra_config import HydraConfig
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.core.utils import setup_globals
-    from omegaconf import OmegaConf, open_dict
+    from omegaconf import OmegaConf, open_dict, read_write
 
     from graphrl.app.config import plain
     from graphrl.app.main import optimal_return, run_completed, task_spec
@@ -169,19 +169,18 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
         # a time stamp: pin it, so the jobs go where the pre-check looked for them
         pin = f"hydra.sweep.dir='{sweep_dir}'"
         extra = [*extra, pin]
-    jobs, tasks, oracles, done = [], {}, {}, 0
+    jobs, tasks, oracles, done, composed = [], {}, {}, 0, {}
     for num, job_overrides in enumerate(batch):
         job = Job(num, list(job_overrides), None, swept)
         try:
-            full = compose(config_name=config_name, overrides=extra + job.overrides,
-                           return_hydra_config=True)
+            full = _compose_job(compose, config_name, extra, job.overrides, composed, parser)
             cfg = _task_cfg(full)
             task = _check(config_name, cfg, tasks)
         except ConfigError as err:
             fail(f"{job.name}: {err}")
         except Exception as err:
             fail(f"{job.name}: {_one_line(err)}")
-        with open_dict(full):
+        with read_write(full.hydra), open_dict(full):
             full.hydra.job.num = num
         try:
             HydraConfig.instance().set_config(full)
@@ -208,6 +207,28 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
         except ConfigError as err:
             fail(f"{job.name}: {err}")
     return jobs, pin
+
+
+def _compose_job(compose, config_name: str, extra: list[str], overrides: list[str],
+                 composed: dict, parser):
+    """A job's config. Jobs that differ only in the seed share one composition (Hydra's
+    composition is the slow part of checking a large sweep); the seed is set on a copy."""
+    import copy
+
+    from omegaconf import OmegaConf
+
+    seeds = [o for o in overrides if o.split("=", 1)[0] == "seed"]
+    rest = tuple(o for o in overrides if o.split("=", 1)[0] != "seed")
+    if len(seeds) != 1 or rest not in composed:
+        full = compose(config_name=config_name, overrides=extra + list(overrides),
+                       return_hydra_config=True)
+        if len(seeds) == 1:
+            composed[rest] = full
+        return full
+    full = copy.deepcopy(composed[rest])
+    (seed,) = parser.parse_overrides(seeds)
+    OmegaConf.update(full, "seed", seed.value(), merge=False)
+    return full
 
 
 def _one_line(err: BaseException) -> str:

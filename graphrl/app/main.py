@@ -116,19 +116,19 @@ def _check_goal_in_box(task: Task) -> None:
     if isinstance(goal, Disk) and np.shape(goal.center) == lo.shape:
         gap = float(np.linalg.norm(np.clip(goal.center, lo, hi) - goal.center))
         if gap >= goal.radius:
-            raise ConfigError("task.goal", f": the disk at {np.asarray(goal.center).tolist()} "
+            raise ConfigError("task.goal", f"the disk at {np.asarray(goal.center).tolist()} "
                                            f"with radius {goal.radius:g} lies outside {box}; "
                                            "it must overlap the box")
     elif isinstance(goal, Box) and np.shape(goal.lo) == lo.shape:
         if np.any(np.asarray(goal.lo) > hi) or np.any(np.asarray(goal.hi) < lo):
-            raise ConfigError("task.goal", f": the box {np.asarray(goal.lo).tolist()} to "
+            raise ConfigError("task.goal", f"the box {np.asarray(goal.lo).tolist()} to "
                                            f"{np.asarray(goal.hi).tolist()} lies outside {box}; "
                                            "it must overlap the box")
     elif isinstance(goal, HalfPlane) and np.shape(goal.a) == lo.shape:
         a = np.asarray(goal.a, float)
         best = float(np.sum(np.where(a > 0, a * hi, a * lo)))  # max of a.x over the box
         if best < goal.b:
-            raise ConfigError("task.goal", f": the half-plane {a.tolist()}·x >= {goal.b:g} "
+            raise ConfigError("task.goal", f"the half-plane {a.tolist()}·x >= {goal.b:g} "
                                            f"misses {box}; it must overlap the box")
 
 

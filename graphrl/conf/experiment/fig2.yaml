@@ -14,3 +14,7 @@ snapshots:
 hydra:
   run:
     dir: outputs/experiments/fig2
+  # `-m experiment=fig2` (make figures): the same directory, so a re-run skips it once done
+  sweep:
+    dir: outputs/experiments/fig2
+    subdir: .
