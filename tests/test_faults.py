@@ -360,7 +360,7 @@ def test_sweep_precheck_computes_each_oracle_once(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("override, needle", [
     ("seed=-1", "seed=-1 is out of range: must be an integer >= 0"),
-    ("+agnet=graph", "agnet is not a config key"),
+    ("+agnet=graph", "agnet is not a key of the train config"),
     ("task.goal={kind:disk,center:[1.5,0.9],radius:0.05}", "task.goal: the disk at [1.5, 0.9]"),
     ("task.goal={kind:box,lo:[2,2],hi:[3,3]}", "task.goal: the box"),
     ("task.goal={kind:halfplane,a:[1,1],b:5}", "task.goal: the half-plane"),
@@ -375,6 +375,16 @@ def test_bad_input_one_line_naming_the_key(tmp_path, monkeypatch, override, need
 def test_shell_completion_without_a_command_is_one_line(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     one_error_line(invoke("train", "--shell-completion"), "--shell-completion needs one of")
+
+
+def test_broken_oracle_cache_entry_is_computed_again(compose_cfg, capsys):
+    cfg = compose_cfg()
+    task = app_main.build_run_task(cfg)
+    good = app_main.optimal_return(cfg, task)
+    (entry,) = Path(cfg.oracle.cache_dir).glob("*.json")
+    entry.write_text('{"optimal_ret')
+    assert app_main.optimal_return(cfg, task)["optimal_return"] == good["optimal_return"]
+    assert "warning: oracle cache" in capsys.readouterr().err
 
 
 def test_non_converged_oracle_warned_and_marked(compose_cfg, tmp_path, capsys):
@@ -438,6 +448,26 @@ def test_signal_during_a_run_keeps_metrics_and_exits_130(tmp_path, sig):
     meta = json.loads((run / "run.json").read_text())
     assert meta["status"] == "interrupted" and meta["training_time"] > 0
     assert len(pd.read_parquet(run / "metrics.parquet")) >= 1
+
+
+@pytest.mark.slow
+def test_sigterm_to_a_sweep_reaches_its_jobs(tmp_path):
+    sweep = tmp_path / "sweep"
+    p = subprocess.Popen([GRAPHRL, "train", "-m", "seed=0,1", "train.max_training_time=100000",
+                          f"hydra.sweep.dir={sweep}", *fast(tmp_path)], cwd=tmp_path,
+                         env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while len(list(sweep.glob("*/train.log"))) < 2 and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(8)
+    p.send_signal(signal.SIGTERM)  # the launching process only
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:")
+    for job in ("0_graph_s0", "1_graph_s1"):
+        meta = json.loads((sweep / job / "run.json").read_text())
+        assert meta["status"] == "interrupted" and meta["training_time"] > 0
+        assert (sweep / job / "metrics.parquet").exists()
 
 
 def _completed(sweep: Path) -> int:

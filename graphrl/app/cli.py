@@ -3,8 +3,12 @@ arguments to Hydra entry points, so `-m`, `hydra.run.dir=...` and `--cfg job` al
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import signal
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
@@ -245,12 +249,52 @@ def _one_line(err: BaseException) -> str:
     return " ".join(parts)
 
 
+def _workers() -> list[int]:
+    """The joblib (loky) worker processes of this process (Linux /proc; none elsewhere)."""
+    pids = set()
+    for children in Path("/proc/self/task").glob("*/children"):
+        with contextlib.suppress(OSError):
+            pids.update(int(p) for p in children.read_text().split())
+    out = []
+    for pid in sorted(pids):
+        with contextlib.suppress(OSError):
+            if b"popen_loky" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                out.append(pid)
+    return out
+
+
+WORKER_GRACE = 3.0  # seconds the workers get to write what they have
+
+
+@contextlib.contextmanager
+def _sweep_sigterm():
+    """SIGTERM to a sweep's launching process: passed on to its workers first (each writes
+    its metrics and run.json status: interrupted), then the sweep stops as on Ctrl-C."""
+    def handler(signum, frame):
+        for pid in _workers():
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGTERM)
+        time.sleep(WORKER_GRACE)
+        raise KeyboardInterrupt
+
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
 def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
     from graphrl.app.main import interrupts
 
     sys.argv = [f"graphrl {name}", *args]
     try:
-        with interrupts():  # SIGTERM as Ctrl-C: a sweep's jobs write what they have
+        # SIGTERM as Ctrl-C: a run writes what it has; a sweep passes it on to its jobs
+        with interrupts(), (_sweep_sigterm() if _multirun(args) else contextlib.nullcontext()):
             entry()
     except ValueError as err:  # Hydra's own command-line checks (e.g. -m with --cfg)
         fail(str(err).replace("\n", " "))

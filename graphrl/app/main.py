@@ -83,10 +83,17 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
     resolutions = tuple(oracle.resolutions or task.oracle_resolutions)
     spec = task_spec(cfg)
     cache.mkdir(parents=True, exist_ok=True)
-    lock = cache / f".{task.name}-{oracle_lib.task_key(spec, resolutions)}.lock"
-    with open(lock, "a") as f:
+    stem = f"{task.name}-{oracle_lib.task_key(spec, resolutions)}"
+    with open(cache / f".{stem}.lock", "a") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
         try:
+            entry = cache / f"{stem}.json"
+            if entry.exists():
+                try:
+                    read_json(entry)
+                except RunFileError as err:  # a broken cache entry is computed again
+                    print(f"warning: oracle cache {err}: computing it again", file=sys.stderr)
+                    entry.unlink()
             return oracle_lib.cached(task, spec, cache, resolutions)
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
@@ -136,8 +143,8 @@ def check_config(cfg: DictConfig, task: Task | None = None) -> None:
     """Build everything a run needs, so errors surface before any work is done."""
     extra = sorted(set(cfg.keys()) - _TOP_KEYS - {"hydra"})
     if extra:
-        raise ConfigError(extra[0], f" is not a config key (a `+` override adds only keys the "
-                                    f"config has); allowed: {', '.join(sorted(_TOP_KEYS))}")
+        raise ConfigError(extra[0], f" is not a key of the train config ('+' adds no new "
+                                    f"keys): allowed are {', '.join(sorted(_TOP_KEYS))}")
     seed = cfg.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError("seed", f"={seed!r} is out of range: must be an integer >= 0")
@@ -260,8 +267,10 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     try:
         oracle = optimal_return(cfg, task)
     except KeyboardInterrupt:
-        raise Interrupted(f"interrupted: {out}: while computing the oracle, before training; "
-                          "nothing written") from None
+        write_json({"status": INTERRUPTED, "seed": seed, "config": plain(cfg),
+                    "training_time": 0.0, "episodes": 0}, out / "run.json")
+        raise Interrupted(f"interrupted: {out}: while computing the oracle, before training "
+                          "(run.json status: interrupted, training time 0 s)") from None
     warning = oracle_warning(oracle)
     if warning:
         print(warning, file=sys.stderr)
