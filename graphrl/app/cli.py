@@ -125,7 +125,10 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
             fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
             master = compose(config_name=config_name, overrides=fixed + extra,
                              return_hydra_config=True)
-            return _check_sweep(config_name, master, overrides, extra, compose)
+            # --cfg/--info only print: check every job, start nothing (no oracle)
+            printing = any(a in ("--cfg", "-c") for a in args)
+            return _check_sweep(config_name, master, overrides, extra, compose,
+                                prepare=not printing)
     except typer.Exit:
         raise
     except ConfigError as err:
@@ -149,7 +152,8 @@ def _check(config_name: str, cfg, tasks: dict):
     return tasks[key]
 
 
-def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str], compose):
+def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str], compose,
+                 prepare: bool = True):
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.hydra_config import HydraConfig
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -194,7 +198,7 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
         finally:
             HydraConfig.instance().cfg = None
         jobs.append(job)
-        if config_name != "train":
+        if config_name != "train" or not prepare:
             continue
         if job.out is not None and run_completed(job.out, cfg):
             done += 1
@@ -298,9 +302,10 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
             entry()
     except ValueError as err:  # Hydra's own command-line checks (e.g. -m with --cfg)
         fail(str(err).replace("\n", " "))
-    except KeyboardInterrupt:  # a sweep's launching process (a single run exits itself)
+    except KeyboardInterrupt:  # a sweep's launching process, or a run not yet started
         typer.echo("interrupted: the sweep stopped; re-run the same command to resume it "
-                   "(completed jobs are skipped)", err=True)
+                   "(completed jobs are skipped)" if _multirun(args) else
+                   "interrupted: before the run started; nothing written", err=True)
         raise typer.Exit(130) from None
 
 
@@ -474,6 +479,7 @@ def placement(
     from graphrl.analysis import placement as pl
     from graphrl.analysis.results import write_text
     from graphrl.app.main import build_run_task, load_run
+    from graphrl.params import ConfigError
 
     runs = sorted({f.parent for p in paths for f in Path(p).rglob("graph_nodes.parquet")
                    if (f.parent / "run.json").exists()})
@@ -481,7 +487,10 @@ def placement(
         fail(f"no finished graph runs under: {', '.join(map(str, paths))}")
     rows, uniform, routes = [], {}, {}
     for run in runs:
-        cfg, meta = load_run(run)
+        try:
+            cfg, meta = load_run(run)
+        except ConfigError as err:
+            fail(str(err))
         if meta["task"] not in routes:
             task = build_run_task(cfg, label=meta["task"])
             p = task.prior
