@@ -296,17 +296,36 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
     from graphrl.app.main import interrupts
 
     sys.argv = [f"graphrl {name}", *args]
+    sweep = _multirun(args)
+    # a sweep's launcher errors reach us (not Hydra's traceback printer): one line each
+    full_error = os.environ.get("HYDRA_FULL_ERROR")
+    if sweep:
+        os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         # SIGTERM as Ctrl-C: a run writes what it has; a sweep passes it on to its jobs
-        with interrupts(), (_sweep_sigterm() if _multirun(args) else contextlib.nullcontext()):
+        with interrupts(), (_sweep_sigterm() if sweep else contextlib.nullcontext()):
             entry()
     except ValueError as err:  # Hydra's own command-line checks (e.g. -m with --cfg)
         fail(str(err).replace("\n", " "))
+    except Exception as err:
+        if not sweep:
+            raise
+        if type(err).__name__ == "TerminatedWorkerError":  # killed by the OS (memory?)
+            fail("a worker process was killed (by a signal, or the system ran out of "
+                 "memory); the sweep stopped: re-run the same command to resume it "
+                 "(completed jobs are skipped)")
+        fail(_one_line(err))
     except KeyboardInterrupt:  # a sweep's launching process, or a run not yet started
         typer.echo("interrupted: the sweep stopped; re-run the same command to resume it "
                    "(completed jobs are skipped)" if _multirun(args) else
                    "interrupted: before the run started; nothing written", err=True)
         raise typer.Exit(130) from None
+    finally:
+        if sweep:
+            if full_error is None:
+                os.environ.pop("HYDRA_FULL_ERROR", None)
+            else:
+                os.environ["HYDRA_FULL_ERROR"] = full_error
 
 
 def report_jobs(jobs: list[Job]) -> None:
