@@ -470,7 +470,7 @@ def plot(
             from graphrl.app.main import build_run_task, load_run
 
             try:
-                cfg, meta = load_run(p, finished_ok=include_unfinished)
+                cfg, meta = load_run(p, unfinished_ok=include_unfinished)
                 figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
                                               f"{name}_graph", title)
             except ConfigError as err:

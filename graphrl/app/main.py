@@ -391,16 +391,16 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def load_run(run_dir: Path, finished_ok: bool = False) -> tuple[DictConfig, dict]:
+def load_run(run_dir: Path, unfinished_ok: bool = False) -> tuple[DictConfig, dict]:
     """A run's config and run.json; RunFileError naming the file that is broken. Only a
-    completed run unless `finished_ok` (e.g. for plotting an interrupted run's graph)."""
+    completed run unless `unfinished_ok` (e.g. for plotting an interrupted run's graph)."""
     run_dir = Path(run_dir)
     cfg_path, meta_path = run_dir / ".hydra" / "config.yaml", run_dir / "run.json"
     if not meta_path.exists():
         raise ConfigError(f"run directory {str(run_dir)!r} is not a finished graphrl run "
                           "(missing run.json)")
     meta = read_json(meta_path)
-    if not finished_ok and run_status(meta) != COMPLETED:
+    if not unfinished_ok and run_status(meta) != COMPLETED:
         raise RunFileError(f"{meta_path}: the run did not complete (status: "
                            f"{run_status(meta)})")
     # Hydra's snapshot when the run came through `graphrl train`; run.json keeps the same
