@@ -3,7 +3,13 @@ arguments to Hydra entry points, so `-m`, `hydra.run.dir=...` and `--cfg job` al
 
 from __future__ import annotations
 
+import contextlib
+import json
+import os
+import signal
 import sys
+import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
@@ -24,10 +30,11 @@ def fail(message: str) -> None:
     raise typer.Exit(2)
 
 
-def _overrides(args: list[str]) -> tuple[list[str], list[str]]:
-    """The config overrides among Hydra's arguments, and the config dirs to search too
-    (`--config-dir`, `hydra.searchpath=[...]`), so a user's own configs are pre-checked."""
-    out, search, flag = [], [], None
+def _overrides(args: list[str]) -> tuple[list[str], list[str], list[str]]:
+    """The config overrides among Hydra's arguments, the `hydra.*` overrides, and the config
+    dirs to search too (`--config-dir`, `hydra.searchpath=[...]`), so a user's own configs
+    are pre-checked."""
+    out, hydra_args, search, flag = [], [], [], None
     for a in args:
         if flag is not None:
             if flag in ("--config-dir", "-cd"):
@@ -39,44 +46,197 @@ def _overrides(args: list[str]) -> tuple[list[str], list[str]]:
             flag = a
         elif a.startswith("hydra.searchpath="):
             search.extend(s.strip() for s in a.split("=", 1)[1].strip("[]").split(",") if s)
-        elif not a.startswith("-") and not a.startswith("hydra.") and not a.startswith("hydra/"):
+        elif a.startswith(("hydra.", "hydra/", "+hydra.", "~hydra.")):
+            hydra_args.append(a)
+        elif not a.startswith("-"):
             out.append(a)
-    return out, search
+    return out, hydra_args, search
 
 
-def precheck(config_name: str, args: list[str]) -> None:
-    """Compose the config (first value of each sweep) and build it; one line on failure."""
+@dataclass
+class Job:
+    """One job of a sweep, as the pre-check composed it."""
+
+    num: int
+    overrides: list[str]
+    out: Path | None  # its run directory (None if it could not be resolved)
+    swept: frozenset[str] = frozenset()  # the keys the sweep varies: they name the job
+
+    @property
+    def name(self) -> str:
+        shown = [o for o in self.overrides if o.split("=", 1)[0] in self.swept]
+        return f"job {self.num} ({' '.join(shown or self.overrides)})"
+
+
+def _multirun(args: list[str]) -> bool:
+    return any(a in ("-m", "--multirun") for a in args)
+
+
+def _task_cfg(cfg):
+    """The composed config without its `hydra` node: what the run itself sees."""
+    from omegaconf import OmegaConf, open_dict
+
+    cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"]) \
+        if "hydra" in cfg else cfg
+    with open_dict(cfg):
+        cfg.pop("hydra", None)
+    return cfg
+
+
+def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] | None:
+    """Compose the config and build it; one line on failure. With `-m`, every job of the
+    sweep (the command line's and the config's `hydra.sweeper.params`, combined as Hydra's
+    sweeper combines them), then the oracle of each distinct task, once. Returns the jobs
+    and the sweep dir to pin (None if fixed), or None for a single run."""
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     from graphrl.app.config import CONF_DIR  # registers the schemas
-    from graphrl.app.main import build_run_task, check_config
     from graphrl.params import ConfigError
 
     if any(a in ("--help", "-h", "--hydra-help", "--info", "-i") for a in args):
-        return
+        return None
+    if any(a.split("=", 1)[0] in ("--shell-completion", "-sc") for a in args):
+        if not any(a.split("=", 1)[0] in ("install", "uninstall", "query") for a in args):
+            fail("--shell-completion needs one of install=SHELL, uninstall=SHELL or query=... "
+                 "(e.g. `graphrl train --shell-completion install=bash`)")
+        return None
     try:
-        overrides, search = _overrides(args)
-        parsed = OverridesParser.create().parse_overrides(overrides)
-        first = []
-        for o in parsed:
-            if o.is_sweep_override():
-                value = next(iter(o.sweep_string_iterator()), None)
-                first.append(f"{o.get_key_element()}={value}")
-            else:
-                first.append(o.input_line)
+        overrides, hydra_args, search = _overrides(args)
+        extra = list(hydra_args)
         if search:
-            first.append(f"hydra.searchpath=[{','.join(search)}]")
+            extra.append(f"hydra.searchpath=[{','.join(search)}]")
+        parser = OverridesParser.create()
+        parsed = parser.parse_overrides(overrides)
+        if not _multirun(args):
+            first = []
+            for o in parsed:
+                if o.is_sweep_override():
+                    value = next(iter(o.sweep_string_iterator()), None)
+                    first.append(f"{o.get_key_element()}={value}")
+                else:
+                    first.append(o.input_line)
+            with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+                cfg = compose(config_name=config_name,
+                              overrides=first + [e for e in extra if e.startswith("hydra.sea")])
+            _check(config_name, cfg, {})
+            return None
         with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-            cfg = compose(config_name=config_name, overrides=first)
-        if config_name == "train":
-            check_config(cfg)
-        else:
-            build_run_task(cfg)
+            fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
+            master = compose(config_name=config_name, overrides=fixed + extra,
+                             return_hydra_config=True)
+            # --cfg/--info only print: check every job, start nothing (no oracle)
+            printing = any(a in ("--cfg", "-c") for a in args)
+            return _check_sweep(config_name, master, overrides, extra, compose,
+                                prepare=not printing)
+    except typer.Exit:
+        raise
     except ConfigError as err:
         fail(str(err))
     except Exception as err:  # Hydra/OmegaConf composition errors: one line, exit 2
         fail(_one_line(err))
+    return None
+
+
+def _check(config_name: str, cfg, tasks: dict):
+    """Build the run's objects (the task once per distinct task config): ConfigError."""
+    from graphrl.app.config import plain
+    from graphrl.app.main import build_run_task, check_config
+
+    key = json.dumps([plain(cfg.get(k)) for k in ("task", "controller", "variant")],
+                     sort_keys=True)
+    if key not in tasks:
+        tasks[key] = build_run_task(cfg)
+    if config_name == "train":
+        check_config(cfg, tasks[key])
+    return tasks[key]
+
+
+def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str], compose,
+                 prepare: bool = True):
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.core.utils import setup_globals
+    from omegaconf import OmegaConf, open_dict, read_write
+
+    from graphrl.app.config import plain
+    from graphrl.app.main import optimal_return, run_completed, task_spec
+    from graphrl.params import ConfigError
+
+    setup_globals()
+    params = [f"{k}={v}" for k, v in (master.hydra.sweeper.params or {}).items()]
+    parser = OverridesParser.create()
+    every = parser.parse_overrides(params + overrides)
+    swept = frozenset(o.get_key_element() for o in every if o.is_sweep_override())
+    (batch,) = BasicSweeper.split_arguments(every, None)
+    raw_dir = OmegaConf.to_container(master.hydra.sweep, resolve=False)["dir"]
+    sweep_dir = str(master.hydra.sweep.dir)
+    pin = None
+    if "${" in str(raw_dir) and not set("'\"\\") & set(sweep_dir):
+        # a time stamp: pin it, so the jobs go where the pre-check looked for them
+        pin = f"hydra.sweep.dir='{sweep_dir}'"
+        extra = [*extra, pin]
+    jobs, tasks, oracles, done, composed = [], {}, {}, 0, {}
+    for num, job_overrides in enumerate(batch):
+        job = Job(num, list(job_overrides), None, swept)
+        try:
+            full = _compose_job(compose, config_name, extra, job.overrides, composed, parser)
+            cfg = _task_cfg(full)
+            task = _check(config_name, cfg, tasks)
+        except ConfigError as err:
+            fail(f"{job.name}: {err}")
+        except Exception as err:
+            fail(f"{job.name}: {_one_line(err)}")
+        with read_write(full.hydra), open_dict(full):
+            full.hydra.job.num = num
+        try:
+            HydraConfig.instance().set_config(full)
+            job.out = Path(str(full.hydra.sweep.dir)) / str(full.hydra.sweep.subdir)
+        except Exception:
+            job.out = None
+        finally:
+            HydraConfig.instance().cfg = None
+        jobs.append(job)
+        if config_name != "train" or not prepare:
+            continue
+        if job.out is not None and run_completed(job.out, cfg):
+            done += 1
+        else:
+            key = json.dumps([task_spec(cfg), plain(cfg.oracle)], sort_keys=True)
+            oracles.setdefault(key, (job, cfg, task))
+    if done:
+        typer.echo(f"resume: {done} of {len(jobs)} jobs already completed in {sweep_dir}: "
+                   f"skipping them, running the other {len(jobs) - done}")
+    # the oracle of each distinct task, here and once, before any job starts
+    for job, cfg, task in oracles.values():
+        try:
+            optimal_return(cfg, task)
+        except ConfigError as err:
+            fail(f"{job.name}: {err}")
+    return jobs, pin
+
+
+def _compose_job(compose, config_name: str, extra: list[str], overrides: list[str],
+                 composed: dict, parser):
+    """A job's config. Jobs that differ only in the seed share one composition (Hydra's
+    composition is the slow part of checking a large sweep); the seed is set on a copy."""
+    import copy
+
+    from omegaconf import OmegaConf
+
+    seeds = [o for o in overrides if o.split("=", 1)[0] == "seed"]
+    rest = tuple(o for o in overrides if o.split("=", 1)[0] != "seed")
+    if len(seeds) != 1 or rest not in composed:
+        full = compose(config_name=config_name, overrides=extra + list(overrides),
+                       return_hydra_config=True)
+        if len(seeds) == 1:
+            composed[rest] = full
+        return full
+    full = copy.deepcopy(composed[rest])
+    (seed,) = parser.parse_overrides(seeds)
+    OmegaConf.update(full, "seed", seed.value(), merge=False)
+    return full
 
 
 def _one_line(err: BaseException) -> str:
@@ -93,30 +253,123 @@ def _one_line(err: BaseException) -> str:
     return " ".join(parts)
 
 
-def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
-    sys.argv = [f"graphrl {name}", *args]
+def _workers() -> list[int]:
+    """The joblib (loky) worker processes of this process (Linux /proc; none elsewhere)."""
+    pids = set()
+    for children in Path("/proc/self/task").glob("*/children"):
+        with contextlib.suppress(OSError):
+            pids.update(int(p) for p in children.read_text().split())
+    out = []
+    for pid in sorted(pids):
+        with contextlib.suppress(OSError):
+            if b"popen_loky" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                out.append(pid)
+    return out
+
+
+WORKER_GRACE = 3.0  # seconds the workers get to write what they have
+
+
+@contextlib.contextmanager
+def _sweep_sigterm():
+    """SIGTERM to a sweep's launching process: passed on to its workers first (each writes
+    its metrics and run.json status: interrupted), then the sweep stops as on Ctrl-C."""
+    def handler(signum, frame):
+        for pid in _workers():
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGTERM)
+        time.sleep(WORKER_GRACE)
+        raise KeyboardInterrupt
+
     try:
-        entry()
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
+    from graphrl.app.main import interrupts
+
+    sys.argv = [f"graphrl {name}", *args]
+    sweep = _multirun(args)
+    # a sweep's launcher errors reach us (not Hydra's traceback printer): one line each
+    full_error = os.environ.get("HYDRA_FULL_ERROR")
+    if sweep:
+        os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        # SIGTERM as Ctrl-C: a run writes what it has; a sweep passes it on to its jobs
+        with interrupts(), (_sweep_sigterm() if sweep else contextlib.nullcontext()):
+            entry()
     except ValueError as err:  # Hydra's own command-line checks (e.g. -m with --cfg)
         fail(str(err).replace("\n", " "))
+    except Exception as err:
+        if not sweep:
+            raise
+        if type(err).__name__ == "TerminatedWorkerError":  # killed by the OS (memory?)
+            fail("a worker process was killed (by a signal, or the system ran out of "
+                 "memory); the sweep stopped: re-run the same command to resume it "
+                 "(completed jobs are skipped)")
+        fail(_one_line(err))
+    except KeyboardInterrupt:  # a sweep's launching process, or a run not yet started
+        typer.echo("interrupted: the sweep stopped; re-run the same command to resume it "
+                   "(completed jobs are skipped)" if _multirun(args) else
+                   "interrupted: before the run started; nothing written", err=True)
+        raise typer.Exit(130) from None
+    finally:
+        if sweep:
+            if full_error is None:
+                os.environ.pop("HYDRA_FULL_ERROR", None)
+            else:
+                os.environ["HYDRA_FULL_ERROR"] = full_error
+
+
+def report_jobs(jobs: list[Job]) -> None:
+    """After a sweep: one line per job that did not complete, and exit 2 if any."""
+    from graphrl.analysis.results import COMPLETED, RunFileError, read_json, run_status
+
+    failed = 0
+    for job in jobs:
+        if job.out is None:
+            continue
+        try:
+            meta = read_json(job.out / "run.json")
+        except RunFileError as err:
+            meta = {"status": "failed", "error": f"no result ({err})"}
+        if run_status(meta) != COMPLETED:
+            failed += 1
+            reason = meta.get("error") or f"status: {run_status(meta)}"
+            typer.echo(f"error: {job.name} failed: {reason}", err=True)
+    if failed:  # re-running the same command redoes only these
+        raise typer.Exit(2)
+
+
+def _with_pin(args: list[str], checked) -> list[str]:
+    return [*args, checked[1]] if checked and checked[1] else list(args)
 
 
 @app.command(context_settings=PASS_THROUGH)
 def train(ctx: typer.Context) -> None:
     """Train an agent on a task: `graphrl train task=puddle seed=3` (Hydra overrides, -m sweeps)."""
-    precheck("train", list(ctx.args))
+    checked = precheck("train", list(ctx.args))
     from graphrl.app.main import train_main
 
-    _hand_to_hydra(train_main, "train", list(ctx.args))
+    _hand_to_hydra(train_main, "train", _with_pin(list(ctx.args), checked))
+    if checked:
+        report_jobs(checked[0])
 
 
 @app.command(context_settings=PASS_THROUGH)
 def oracle(ctx: typer.Context) -> None:
     """Optimal return of a task by second-order fast marching, with a refinement check."""
-    precheck("oracle", list(ctx.args))
+    checked = precheck("oracle", list(ctx.args))
     from graphrl.app.main import oracle_main
 
-    _hand_to_hydra(oracle_main, "oracle", list(ctx.args))
+    _hand_to_hydra(oracle_main, "oracle", _with_pin(list(ctx.args), checked))
 
 
 @app.command()
@@ -126,6 +379,10 @@ def evaluate(run_dir: Annotated[Path, typer.Argument(
     from graphrl.app.main import evaluate_run
     from graphrl.params import ConfigError
 
+    if run_dir.is_file():  # `graphrl evaluate run/run.json`: the run it belongs to
+        if run_dir.name != "run.json":
+            fail(f"{str(run_dir)!r} is a file: give a run directory (or its run.json)")
+        run_dir = run_dir.parent
     if not run_dir.is_dir():
         fail(f"run directory {str(run_dir)!r} does not exist")
     try:
@@ -138,18 +395,36 @@ def evaluate(run_dir: Annotated[Path, typer.Argument(
                f"seed {meta['seed']})")
 
 
-@app.command()
-def summary(paths: Annotated[list[Path], typer.Argument(
-        help="Run or sweep directories.")]) -> None:
-    """Table of finished runs: final return, gap to the optimum, times to 5 % / 2 %, nodes."""
-    from graphrl.analysis.summary import collect_runs, seed_table
+INCLUDE_UNFINISHED = typer.Option(
+    "--include-unfinished", help="Also interrupted and unfinished runs (their metrics so far).")
+
+
+def _collect(paths: list[Path], include_unfinished: bool):
+    """The runs under paths, grouped; one line naming a broken file given as a run."""
+    from graphrl.analysis.summary import collect_runs
+    from graphrl.params import ConfigError
 
     for p in paths:
         if not p.exists():
             fail(f"path {str(p)!r} does not exist")
-    runs = collect_runs(paths)
+    try:
+        runs = collect_runs(paths, include_unfinished,
+                            warn=lambda message: typer.echo(message, err=True))
+    except ConfigError as err:
+        fail(str(err))
     if runs.empty:
         fail(f"no finished runs (metrics.parquet) under: {', '.join(map(str, paths))}")
+    return runs
+
+
+@app.command()
+def summary(paths: Annotated[list[Path], typer.Argument(
+        help="Run or sweep directories.")],
+        include_unfinished: Annotated[bool, INCLUDE_UNFINISHED] = False) -> None:
+    """Table of finished runs: final return, gap to the optimum, times to 5 % / 2 %, nodes."""
+    from graphrl.analysis.summary import seed_table
+
+    runs = _collect(paths, include_unfinished)
     typer.echo(seed_table(runs))
 
 
@@ -164,6 +439,7 @@ def plot(
     statistic: Annotated[str, typer.Option(
         help="Curve over seeds: mean, or median (robust to a seed that never reaches the "
              "goal).")] = "mean",
+    include_unfinished: Annotated[bool, INCLUDE_UNFINISHED] = False,
 ) -> None:
     """Learning curves (mean or median over seeds, 95 % bootstrap band) and a summary
     table per agent."""
@@ -176,27 +452,29 @@ def plot(
     from graphrl.analysis.results import write_table, write_text
     from graphrl.analysis.summary import (
         agent_summary,
-        collect_runs,
         collected_table,
         summary_markdown,
         summary_table,
     )
+    from graphrl.params import ConfigError
 
-    runs = collect_runs(paths)
-    if runs.empty:
-        fail(f"no finished runs (metrics.parquet) under: {', '.join(map(str, paths))}")
+    runs = _collect(paths, include_unfinished)
     if name is None:
         name = paths[0].resolve().name if len(paths) == 1 else "curves"
     write_table(collected_table(runs), out / f"{name}_runs.parquet")
     figures = write_figures(runs, out, name, title, statistic)
+    plotted = set(runs.run_dir)
     for p in paths:  # a run with graph snapshots also gets the Fig. 2 panels
-        if (p / "snapshots").is_dir() and (p / "run.json").exists():
+        if (p / "snapshots").is_dir() and (p / "run.json").exists() and str(p) in plotted:
             from graphrl.analysis.graph_plots import write_graph_figure
             from graphrl.app.main import build_run_task, load_run
 
-            cfg, meta = load_run(p)
-            figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
-                                          f"{name}_graph", title)
+            try:
+                cfg, meta = load_run(p, unfinished_ok=include_unfinished)
+                figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
+                                              f"{name}_graph", title)
+            except ConfigError as err:
+                fail(str(err))
     summary = agent_summary(runs)
     markdown = summary_markdown(summary)
     write_table(summary_table(summary), out / f"{name}_summary.parquet")
@@ -220,6 +498,7 @@ def placement(
     from graphrl.analysis import placement as pl
     from graphrl.analysis.results import write_text
     from graphrl.app.main import build_run_task, load_run
+    from graphrl.params import ConfigError
 
     runs = sorted({f.parent for p in paths for f in Path(p).rglob("graph_nodes.parquet")
                    if (f.parent / "run.json").exists()})
@@ -227,7 +506,10 @@ def placement(
         fail(f"no finished graph runs under: {', '.join(map(str, paths))}")
     rows, uniform, routes = [], {}, {}
     for run in runs:
-        cfg, meta = load_run(run)
+        try:
+            cfg, meta = load_run(run)
+        except ConfigError as err:
+            fail(str(err))
         if meta["task"] not in routes:
             task = build_run_task(cfg, label=meta["task"])
             p = task.prior
