@@ -9,6 +9,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -58,6 +59,11 @@ SUMMARY_SCHEMA = pa.schema([
     ("n_nodes_median", pa.float64()),
     ("wall_time_median", pa.float64()),
 ])
+
+
+def gap_percent_of(ret, optimal):
+    """How much worse than the optimum, in % of its magnitude (returns are negative)."""
+    return 100.0 * (optimal - ret) / np.abs(optimal)
 
 
 def _atomic(path: Path, write) -> None:

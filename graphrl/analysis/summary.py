@@ -11,7 +11,12 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, read_metrics
+from graphrl.analysis.results import (
+    COLLECTED_SCHEMA,
+    SUMMARY_SCHEMA,
+    gap_percent_of,
+    read_metrics,
+)
 
 # "time to within x % of the optimum" is reported for these gaps
 GAP_THRESHOLDS = (10.0, 5.0, 2.0)
@@ -44,11 +49,6 @@ def collect_runs(paths: Iterable[Path]) -> pd.DataFrame:
 def collected_table(runs: pd.DataFrame) -> pa.Table:
     return pa.Table.from_pandas(runs[COLLECTED_SCHEMA.names], schema=COLLECTED_SCHEMA,
                                 preserve_index=False)
-
-
-def gap_percent_of(ret, optimal):
-    """How much worse than the optimum, in % of its magnitude (returns are negative)."""
-    return 100.0 * (optimal - ret) / np.abs(optimal)
 
 
 def _pct(gap: float) -> str:

@@ -18,8 +18,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from graphrl import oracle as oracle_lib
 from graphrl.agents import agent_kind, make_agent, make_policy
-from graphrl.analysis.results import metrics_table, write_json, write_table
-from graphrl.analysis.summary import gap_percent_of
+from graphrl.analysis.results import gap_percent_of, metrics_table, write_json, write_table
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, plain
 from graphrl.params import ConfigError

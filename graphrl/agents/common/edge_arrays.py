@@ -16,6 +16,7 @@ All arrays double in capacity when full.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 # rows of `node_int` (per node): per direction the block's start, its used length and its
 # room; OUT_START/IN_START + 1 is the length row, which is how the kernels find it
@@ -102,6 +103,10 @@ class EdgeArrays:
         s, d = self.node_int[start, node], self.node_int[start + 1, node]
         return self._pool(pool)[0][EID, s: s + d]
 
+    def out_visited(self, edges: np.ndarray) -> np.ndarray:
+        """Whether each (live) edge is visited, read from its out-pool slot."""
+        return (self.out_int[FLAGS, self.edge_int[_E_OUT, edges]] & VISITED) != 0
+
     # pools ------------------------------------------------------------------------------
     def _pool(self, pool: str) -> tuple[np.ndarray, np.ndarray]:
         return (self.out_int, self.out_cost) if pool == "out" else (self.in_int, self.in_cost)
@@ -146,15 +151,22 @@ class EdgeArrays:
 
     def _delete(self, pool: str, node: int, k: int) -> None:
         start = OUT_START if pool == "out" else IN_START
-        ni = self.node_int
-        s, d = int(ni[start, node]), int(ni[start + 1, node])
-        end = s + d
         ints, costs = self._pool(pool)
-        # shift the rest of the block down one slot: the list keeps its order
-        ints[:, k: end - 1] = ints[:, k + 1: end]
-        costs[k: end - 1] = costs[k + 1: end]
-        self.edge_int[_E_OUT if pool == "out" else _E_IN, ints[EID, k: end - 1]] -= 1
-        ni[start + 1, node] = d - 1
+        _delete_slot(self.node_int, start, node, k, ints, costs, self.edge_int,
+                     _E_OUT if pool == "out" else _E_IN)
+
+
+@njit(cache=True)
+def _delete_slot(node_int, start, node, k, ints, costs, edge_int, slot_row):
+    """Remove slot k from node's block: the rest of the block shifts down one slot (the
+    list keeps its order) and the moved edges' slot numbers follow."""
+    end = node_int[start, node] + node_int[start + 1, node]
+    for j in range(k, end - 1):
+        for r in range(ints.shape[0]):
+            ints[r, j] = ints[r, j + 1]
+        costs[j] = costs[j + 1]
+        edge_int[slot_row, ints[EID, j]] -= 1
+    node_int[start + 1, node] -= 1
 
 
 # rows of `edge_int` (per edge id): endpoints and the edge's slot in each pool

@@ -122,13 +122,14 @@ class GraphInsertion:
         """Exploration edges already traversed, deleted, or no longer a shortcut."""
         g, q = self.graph, self.queue
         cost = self.planners.C.costs()  # path value c(x^S, ·) = -cost, read once per call
-        stale = []
-        for i in items:
-            e = int(q.edge[i])
-            if not g.alive[e] or g.visited[e]:
-                stale.append(i)
-                continue
-            a, b = g.src[e], g.dst[e]
-            if -cost[a] + g.reward[e] <= -cost[b]:
-                stale.append(i)
-        return np.asarray(stale, dtype=np.int64)
+        items = np.asarray(items, dtype=np.int64)
+        if not len(items):
+            return items
+        edges = q.edge[items].tolist()
+        alive = np.array([g.alive[e] for e in edges], dtype=bool)
+        visited = np.array([g.visited[e] for e in edges], dtype=bool)
+        reward = np.array([g.reward[e] for e in edges], dtype=float)
+        ends = g.arrays.edge_int[:2, edges]  # rows: src, dst
+        # the same float comparison per edge as a scalar test makes
+        no_shortcut = -cost[ends[0]] + reward <= -cost[ends[1]]
+        return items[~alive | visited | no_shortcut]

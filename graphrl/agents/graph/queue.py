@@ -19,6 +19,9 @@ from numba import njit
 NODE, EDGE = 0, 1  # item kinds: exploration node x̃ / exploration edge e
 
 INITIAL_CAPACITY = 4096  # items; the arrays double when full
+# consumed items are dropped from the arrays once they outnumber the live ones (and are at
+# least this many): a long run consumes most of what it queues, and every scan is O(n)
+COMPACT_MIN = 1024
 
 
 class ExplorationQueue:
@@ -45,6 +48,30 @@ class ExplorationQueue:
         # nodes whose exits (best exit value among their items) may have changed since the
         # planners last read them: the one place this state lives, drained by take_changed
         self.changed: set[int] = set()
+
+    def compact(self) -> None:
+        """Drop the inactive items, keeping the live ones in their order (ids renumbered).
+
+        Only called where no caller holds an item id (the start of `select_targets`). The
+        order of items, of every `by_parent` list and of the targets is unchanged, and an
+        inactive item is never read again, so nothing the agent computes changes.
+        """
+        n = self.n
+        live = np.flatnonzero(self.active[:n])
+        m = len(live)
+        if n - m < max(m, COMPACT_MIN):
+            return
+        for name in ("kind", "parent", "edge", "sigma", "exit_value", "active", "in_targets"):
+            a = getattr(self, name)
+            a[:m] = a[live]
+        self.pos[:m] = self.pos[live]
+        self.active[m:n] = False
+        self.in_targets[m:n] = False
+        by_parent: dict[int, list[int]] = {}
+        for i, p in enumerate(self.parent[:m].tolist()):
+            by_parent.setdefault(p, []).append(i)
+        self.by_parent = by_parent
+        self.n = m
 
     def _grow(self, extra: int) -> None:
         need = self.n + extra
@@ -125,6 +152,7 @@ class ExplorationQueue:
         exploration edge among the targets that `stale_edges` rejects leaves Q, which can
         lower σ_max, so the selection repeats until no target is stale.
         """
+        self.compact()
         n = self.n
         path_value = np.asarray(path_value, dtype=float)
         while True:

@@ -71,12 +71,14 @@ class BlockedCones:
         if items:
             ids = np.array(items)
             pos = np.where((q.kind[ids] == NODE)[:, None], q.pos[ids],
-                           g.positions[np.asarray(g.dst)[np.maximum(q.edge[ids], 0)]])
+                           g.positions[g.arrays.dst[np.maximum(q.edge[ids], 0)]])
             dead = ids[self.in_cone(here, pos)]
             if len(dead):
                 q.deactivate(dead)
                 self.pruned += len(dead)
-        untried = [j for j, e in g.succ[x].items() if not g.visited[e]]
+        # x's successors over untried edges, in the order of g.succ[x] (its out-list)
+        out = g.arrays.edges_of(x, "out")
+        untried = g.arrays.dst[out[~g.arrays.out_visited(out)]].tolist()
         if untried:
             for j in np.array(untried)[self.in_cone(here, g.positions[untried])]:
                 g.remove_edge(x, int(j))
