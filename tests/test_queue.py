@@ -1,0 +1,61 @@
+"""The exploration queue Q: compaction drops consumed items without changing anything read."""
+
+import numpy as np
+
+from graphrl.agents.graph import queue as queue_mod
+from graphrl.agents.graph.queue import EDGE, NODE, ExplorationQueue
+
+
+def _filled(rng: np.random.Generator, n_items: int, n_parents: int) -> ExplorationQueue:
+    q = ExplorationQueue(dim=2, capacity=16)
+    for _ in range(n_items // 4):
+        parent = int(rng.integers(n_parents))
+        sigma = rng.normal(size=4)
+        q.insert_exploration_node(parent, rng.uniform(size=(4, 2)), sigma, sigma - 1.0)
+    q.insert_exploration_edge(7, 1, np.array([0.5, 0.5]), 3.0, 2.0)
+    return q
+
+
+def _state(q: ExplorationQueue) -> dict:
+    ids = q.active_ids()
+    by_parent = {p: [int(q.pos[i, 0] * 1e9) for i in items if q.active[i]]
+                 for p, items in q.by_parent.items()}
+    return {"kind": q.kind[ids].tolist(), "parent": q.parent[ids].tolist(),
+            "edge": q.edge[ids].tolist(), "pos": q.pos[ids].tolist(),
+            "sigma": q.sigma[ids].tolist(), "exit": q.exit_value[ids].tolist(),
+            "targets": q.in_targets[ids].tolist(),
+            "by_parent": {p: v for p, v in by_parent.items() if v}}
+
+
+def test_compaction_keeps_every_live_item_in_order(monkeypatch):
+    monkeypatch.setattr(queue_mod, "COMPACT_MIN", 8)
+    rng = np.random.default_rng(0)
+    a, b = _filled(np.random.default_rng(1), 400, 9), _filled(np.random.default_rng(1), 400, 9)
+    dead = rng.choice(a.n - 1, size=300, replace=False)
+    a.deactivate(dead)
+    b.deactivate(dead)
+    path_value = rng.normal(size=9)
+    before = _state(b)
+    b.compact()
+    assert b.n == a.n - len(dead)          # the consumed items are gone ...
+    assert not b.active[b.n:].any()
+    assert _state(b) == before             # ... and nothing live moved out of order
+    # the same targets and changed parents as a queue that never compacted
+    a.changed.clear()
+    b.changed.clear()
+    a.select_targets(path_value, 0.5, lambda edges: np.zeros(0, dtype=np.int64))
+    b.select_targets(path_value, 0.5, lambda edges: np.zeros(0, dtype=np.int64))
+    assert _state(a) == _state(b)
+    assert a.take_changed() == b.take_changed()
+    assert [a.best_exit(p) for p in range(9)] == [b.best_exit(p) for p in range(9)]
+    kinds = set(b.kind[b.active_ids()].tolist())
+    assert kinds == {NODE, EDGE}
+
+
+def test_no_compaction_while_most_items_live(monkeypatch):
+    monkeypatch.setattr(queue_mod, "COMPACT_MIN", 8)
+    q = _filled(np.random.default_rng(2), 100, 5)
+    q.deactivate(np.arange(10))
+    n = q.n
+    q.compact()
+    assert q.n == n
