@@ -23,13 +23,13 @@ TIE_COST = st.sampled_from([0.0, 0.0, 0.5, 1.0])
 class Graph:
     """Dict-of-dicts directed graph mirrored in `EdgeArrays`, which is all the planner sees."""
 
-    def __init__(self) -> None:
+    def __init__(self, lazy: bool = False) -> None:
         self.succ: dict[int, dict[int, float]] = {}
         self.pred: dict[int, set[int]] = {}
         self.exits: dict[int, float] = {}
         self.edge_ids: dict[tuple[int, int], int] = {}
         self.arrays = EdgeArrays(node_capacity=4, edge_capacity=4)  # small: growth is tested
-        self.planner = PrioritizedSweeping(self.arrays)
+        self.planner = PrioritizedSweeping(self.arrays, lazy=lazy)
 
     @property
     def n(self) -> int:
@@ -252,3 +252,55 @@ def test_disconnected_and_exit_updates() -> None:
         graph.set_exit(a, -1.0)
     with pytest.raises(ValueError):
         graph.planner.set_exit(a, math.nan)
+
+
+@pytest.mark.parametrize("cost", [EDGE_COST, TIE_COST], ids=["random", "zeros_and_ties"])
+@settings(max_examples=150, deadline=None)
+@given(data=st.data())
+def test_lazy_planner_reads_the_same_values(cost: st.SearchStrategy, data) -> None:
+    """A lazy planner sweeps only as far as the nodes read need: those values (and, read
+    whole, every value) are exactly an eager planner's after the same changes."""
+    lazy = Graph(lazy=True)
+    n = data.draw(st.integers(1, 12))
+    for _ in range(n):
+        lazy.add_node()
+    for _ in range(data.draw(st.integers(1, 25))):
+        for _ in range(data.draw(st.integers(1, 3))):
+            apply_random_change(data, lazy, cost)
+        lazy.planner.replan()
+        if data.draw(st.booleans()):
+            nodes = data.draw(st.lists(st.integers(0, lazy.n - 1), max_size=4))
+            got = lazy.planner.costs_at(np.array(nodes, dtype=np.int64))
+            np.testing.assert_array_equal(got, lazy.reference()[nodes])
+            want = _eager_costs(lazy)
+            np.testing.assert_array_equal(got, want[nodes])  # bit for bit
+    np.testing.assert_array_equal(lazy.planner.costs(), _eager_costs(lazy))
+    check_best_successor(lazy)
+
+
+def _eager_costs(graph: Graph) -> np.ndarray:
+    """An eager planner fed the graph as it is now, in one batch."""
+    eager = Graph()
+    for _ in range(graph.n):
+        eager.add_node()
+    for u, v in graph.edges():
+        eager.set_edge(u, v, graph.succ[u][v])
+    for t, e in graph.exits.items():
+        eager.set_exit(t, e)
+    eager.planner.replan()
+    return eager.planner.costs().copy()
+
+
+def test_lazy_planner_leaves_what_nobody_reads() -> None:
+    graph = Graph(lazy=True)
+    for i in range(200):
+        graph.add_node()
+        if i:
+            graph.set_edge(i, i - 1, 1.0)
+    graph.set_exit(0, 0.0)
+    p = graph.planner
+    assert p.replan() == 0  # queued, not swept
+    assert p.costs_at(np.array([3]))[0] == 3.0
+    assert p.n_backups <= 5  # nodes 0..3 settled, and the next one looked at
+    np.testing.assert_array_equal(p.costs(), np.arange(200, dtype=float))
+    assert p.n_backups == 200

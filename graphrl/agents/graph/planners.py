@@ -31,7 +31,7 @@ class GraphPlanners:
         self.V = PrioritizedSweeping(arrays)
         # addition (goal_ends_exploration): an episode ends at a goal node, so V^exp has no
         # edge out of one
-        self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration)
+        self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration, lazy=True)
         self.C = PrioritizedSweeping(arrays, reverse=True, visited_only=True)
         self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
 
@@ -66,6 +66,10 @@ class GraphPlanners:
     def value_exp(self) -> np.ndarray:
         """V^exp at every node."""
         return -self.V_exp.costs()
+
+    def value_exp_at(self, nodes) -> np.ndarray:
+        """V^exp at the given nodes (its lazy planner sweeps only as far as they need)."""
+        return -self.V_exp.costs_at(nodes)
 
     def path_value(self, nodes) -> np.ndarray:
         """c(x^S, x): return of the best path from the start over visited edges."""

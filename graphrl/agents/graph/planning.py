@@ -66,8 +66,14 @@ class PrioritizedSweeping:
     """
 
     def __init__(self, graph: EdgeArrays, reverse: bool = False, visited_only: bool = False,
-                 no_goal_out: bool = False) -> None:
+                 no_goal_out: bool = False, lazy: bool = False) -> None:
         self.graph = graph
+        # lazy: `replan` only queues what changed, and the sweep runs when values are read,
+        # only as far as the nodes read need (`costs_at`); what it leaves queued may be
+        # superseded by later changes before anyone reads it. The values read are the same:
+        # the shortest costs are unique, however the sweeps are split.
+        self.lazy = bool(lazy)
+        self._size = 0  # nodes queued between sweeps (lazy only; else always 0)
         self.reverse = bool(reverse)
         # slot filter of the view: flags & mask == want
         self.mask = (VISITED if visited_only else 0) | (SRC_GOAL if no_goal_out else 0)
@@ -94,7 +100,9 @@ class PrioritizedSweeping:
             fs, hs = _fresh_state(2 * n)
             fs[:, :n], hs[:, :n] = self._fs, self._hs
             self._fs, self._hs = fs, hs
-            self._heap = np.empty(2 * n, dtype=np.int64)
+            heap = np.empty(2 * n, dtype=np.int64)
+            heap[: self._size] = self._heap[: self._size]
+            self._heap = heap
         self._n = n + 1
         self._exit.append(None)  # g == rhs == (inf, 0): consistent, nothing to do
         return n
@@ -120,7 +128,12 @@ class PrioritizedSweeping:
         self._pending.append(u)
 
     def replan(self) -> int:
-        """Process all inconsistent nodes; returns the number of backups (pops) done."""
+        """Process all inconsistent nodes; returns the number of backups (pops) done.
+
+        A lazy planner only queues them here; reading values sweeps (see `costs_at`)."""
+        if self.lazy:
+            self._absorb()
+            return 0
         if not self._pending:
             return 0  # every node is consistent between replans: nothing can be queued
         pending = np.asarray(self._pending, dtype=np.int64)
@@ -130,13 +143,39 @@ class PrioritizedSweeping:
         self.n_backups += pops
         return pops
 
+    def _absorb(self) -> None:
+        if self._pending:
+            pending = np.asarray(self._pending, dtype=np.int64)
+            self._pending = []
+            self._size = k.absorb(pending, self._fs, self._hs, self._heap, self._size,
+                                  self.graph.node_int, *self._succ(), self.mask, self.want)
+
+    def _settle(self, nodes: np.ndarray) -> None:
+        # lazy: sweep until `nodes` (every node if empty) hold their shortest costs
+        self._absorb()
+        if self._size:
+            pops, self._size = k.sweep(self._fs, self._hs, self._heap, self._size,
+                                       self.graph.node_int, *self._succ(), *self._pred(),
+                                       self.mask, self.want, nodes)
+            self.n_backups += pops
+
     def cost(self, node: int) -> float:
         """Shortest cost-to-terminal of ``node`` (valid after ``replan``); inf if none."""
-        return float(self._fs[k.F_G, node])
+        return float(self.costs_at(np.array([node], dtype=np.int64))[0])
 
     def costs(self) -> np.ndarray:
         """``g`` of all nodes as a float64 array (valid after ``replan``)."""
+        if self.lazy:
+            self._settle(np.zeros(0, dtype=np.int64))
         return self._fs[k.F_G, : self._n]
+
+    def costs_at(self, nodes: np.ndarray) -> np.ndarray:
+        """``g`` of the given nodes (valid after ``replan``); a lazy planner sweeps only as
+        far as these need."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        if self.lazy and len(nodes):
+            self._settle(nodes)
+        return self._fs[k.F_G, nodes]
 
     def best_successor(self, node: int) -> tuple[int | None, float]:
         """Greedy choice at ``node``: ``(v, c + g(v))`` or ``(None, exit)`` if stopping is best.
@@ -146,6 +185,8 @@ class PrioritizedSweeping:
         successors always reaches a terminal (hops strictly decrease), even through
         zero-cost edges.  Among equal successors the first one enumerated wins.
         """
+        if self.lazy:
+            self._settle(np.zeros(0, dtype=np.int64))
         v, c, _ = k.lookahead(node, self._fs, self._hs, self.graph.node_int, *self._succ(),
                               self.mask, self.want)
         return (None if v < 0 else int(v)), float(c)
@@ -165,6 +206,6 @@ class PrioritizedSweeping:
 def _fresh_state(capacity: int) -> tuple[np.ndarray, np.ndarray]:
     """State arrays of ``capacity`` fresh nodes: g = rhs = (inf, 0), no exit, not queued."""
     fs = np.full((4, capacity), math.inf)
-    hs = np.zeros((4, capacity), dtype=np.int64)
+    hs = np.zeros((5, capacity), dtype=np.int64)
     hs[k.H_POS] = k.NOT_QUEUED
     return fs, hs

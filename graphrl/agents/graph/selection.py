@@ -41,8 +41,11 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     reward = g.reward
     # values as Python floats: the same sums as with numpy scalars, at a fraction of the
     # cost (most options are discarded, so the loop's per-option cost is what counts)
-    v_exp = planners.value_exp().tolist()
-    options: list[Option] = [(reward[e] + v_exp[j], j, None) for j, e in g.succ[x].items()]
+    succ = list(g.succ[x].items())
+    # V^exp is read only here, at x's successors: its planner sweeps only as far as they need
+    v_exp = planners.value_exp_at([j for j, _ in succ]).tolist()
+    options: list[Option] = [(reward[e] + v, j, None)
+                             for (j, e), v in zip(succ, v_exp, strict=True)]
     items = q.by_parent.get(x, ())
     if items:
         active, in_targets = q.active, q.in_targets

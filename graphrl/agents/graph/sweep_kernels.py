@@ -23,8 +23,9 @@ from graphrl.agents.common.edge_arrays import FLAGS, NBR
 
 # rows of fs (float64): g and rhs cost parts, exit cost (inf: non-terminal), queued key cost
 F_G, F_RHS, F_EXIT, F_Q = range(4)
-# rows of hs (int64): g and rhs hop counts, queued key hops, place in the heap (-1: none)
-H_G, H_RHS, H_Q, H_POS = range(4)
+# rows of hs (int64): g and rhs hop counts, queued key hops, place in the heap (-1: none),
+# and a mark for the nodes a partial sweep is asked for (see `sweep`)
+H_G, H_RHS, H_Q, H_POS, H_MARK = range(5)
 NOT_QUEUED = -1
 
 
@@ -156,15 +157,75 @@ def replan(pending, fs, hs, heap, node_int, s_int, s_cost, s_start, p_int, p_cos
     Returns the number of backups (pops).  ``heap`` (room for every node) is empty on
     entry and on return: every node is consistent then, so nothing is queued in between.
     """
-    size = 0
+    size = absorb(pending, fs, hs, heap, 0, node_int, s_int, s_cost, s_start, mask, want)
+    pops, size = sweep(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost,
+                       p_start, mask, want, pending[:0])
+    return pops
+
+
+@njit(cache=True)
+def absorb(pending, fs, hs, heap, size, node_int, s_int, s_cost, s_start, mask, want):
+    """Re-evaluate rhs of the ``pending`` nodes and queue the inconsistent ones; returns the
+    new heap size (``size`` nodes are queued on entry)."""
     for i in range(pending.shape[0]):
         u = pending[i]
         _, fs[F_RHS, u], hs[H_RHS, u] = lookahead(u, fs, hs, node_int, s_int, s_cost,
                                                   s_start, mask, want)
         size = _requeue(u, fs, hs, heap, size)
+    return size
+
+
+@njit(cache=True)
+def settled(queries, fs, hs, heap, size) -> bool:
+    """Whether every node of ``queries`` has its final g: it is consistent and no queued key
+    is below it (keys popped never decrease, so nothing left can lower or raise it).  An
+    empty ``queries`` asks for every node, i.e. an empty queue."""
+    if size == 0:
+        return True
+    if queries.shape[0] == 0:
+        return False
+    top = heap[0]
+    tc, th = fs[F_Q, top], hs[H_Q, top]
+    for i in range(queries.shape[0]):
+        q = queries[i]
+        if hs[H_POS, q] >= 0 or _less(tc, th, fs[F_G, q], hs[H_G, q]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _bound(queries, fs, hs):
+    # the largest of the queries' keys (their g if consistent): while the top key is below
+    # it, the queries cannot all be settled, so the sweep pops without checking them
+    bc, bh = -np.inf, 0
+    for i in range(queries.shape[0]):
+        q = queries[i]
+        if hs[H_POS, q] >= 0:
+            c, h = fs[F_Q, q], hs[H_Q, q]
+        else:
+            c, h = fs[F_G, q], hs[H_G, q]
+        if _less(bc, bh, c, h):
+            bc, bh = c, h
+    return bc, bh
+
+
+@njit(cache=True)
+def sweep(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost, p_start,
+          mask, want, queries):
+    """Pop the smallest key until the ``queries`` are settled (all nodes if empty).
+
+    Returns (pops, new heap size): what is still queued stays queued for a later sweep.
+    """
     pops = 0
+    full = queries.shape[0] == 0
+    for i in range(queries.shape[0]):
+        hs[H_MARK, queries[i]] = 1
+    bc, bh = _bound(queries, fs, hs)
     while size > 0:
         u = heap[0]
+        if not full and not _less(fs[F_Q, u], hs[H_Q, u], bc, bh):
+            if settled(queries, fs, hs, heap, size):
+                break
         size = _remove(heap, size, u, fs, hs)
         pops += 1
         old_gc, old_gh = fs[F_G, u], hs[H_G, u]
@@ -196,4 +257,8 @@ def replan(pending, fs, hs, heap, node_int, s_int, s_cost, s_start, p_int, p_cos
                         _, fs[F_RHS, p], hs[H_RHS, p] = lookahead(
                             p, fs, hs, node_int, s_int, s_cost, s_start, mask, want)
                         size = _requeue(p, fs, hs, heap, size)
-    return pops
+        if hs[H_MARK, u]:
+            bc, bh = _bound(queries, fs, hs)  # a query's g moved: so may the bound
+    for i in range(queries.shape[0]):
+        hs[H_MARK, queries[i]] = 0
+    return pops, size
