@@ -8,7 +8,6 @@ reward function.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -16,27 +15,7 @@ import numpy as np
 
 from graphrl.params import ConfigError, at_least, positive
 from graphrl.tasks.goals import GoalRegion
-
-
-def vector_norm(v: np.ndarray) -> float:
-    """``np.linalg.norm(v)`` of a 1-D float vector, without its per-call overhead.
-
-    numpy computes it as ``sqrt(v.dot(v))`` (a BLAS dot); so does this.
-    """
-    return math.sqrt(v.dot(v))
-
-
-def row_norms(v: np.ndarray) -> np.ndarray | np.float64:
-    """``np.linalg.norm(v, axis=-1)`` of a float array: sqrt of the sum of squares along the
-    last axis. A 1-D vector's sum is added up coordinate by coordinate in Python floats,
-    the order numpy's reduction of fewer than 8 numbers uses."""
-    if v.ndim == 1 and len(v) < 8:
-        s = -0.0
-        for c in v.tolist():
-            s += c * c
-        return np.float64(math.sqrt(s))
-    return np.linalg.norm(v, axis=-1)
-
+from graphrl.tasks.norms import axis_norms, row_norms, vector_norm  # noqa: F401 (re-exported)
 
 # Steps on which a compiled `hold` is checked against the numpy reference before a world
 # uses it: the compiled kernels repeat the float operations numpy and its BLAS perform on

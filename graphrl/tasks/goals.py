@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from graphrl.params import ConfigError, one_of
+from graphrl.tasks.norms import axis_norms
 
 
 class GoalRegion:
@@ -79,7 +80,7 @@ class Disk(GoalRegion):
     radius: float
 
     def signed_distance(self, x: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(np.asarray(x, float) - self.center, axis=-1) - self.radius
+        return axis_norms(np.asarray(x, float) - self.center) - self.radius
 
     def contains(self, x: np.ndarray) -> np.ndarray:
         return self.signed_distance(x) <= 0.0
@@ -87,7 +88,7 @@ class Disk(GoalRegion):
     def nearest_point(self, x: np.ndarray, margin: float = 1e-6) -> np.ndarray:
         x = np.asarray(x, float)
         off = x - self.center
-        norm = np.linalg.norm(off, axis=-1, keepdims=True)
+        norm = axis_norms(off, keepdims=True)
         r = max(self.radius - margin, 0.0)
         scale = np.where(norm > r, r / np.maximum(norm, 1e-300), 1.0)
         return self.center + off * scale

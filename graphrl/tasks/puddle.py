@@ -10,6 +10,7 @@ from graphrl.params import one_of, positive, vector
 from graphrl.tasks.base import HiddenEnvironment, compiled_or_reference_hold
 from graphrl.tasks.goals import GoalParams
 from graphrl.tasks.kernels import puddle_hold
+from graphrl.tasks.norms import axis_norms
 
 
 @dataclass(frozen=True)
@@ -61,7 +62,7 @@ def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nda
     ab = b - a
     denom = float(ab @ ab)
     t = np.zeros(len(points)) if denom == 0.0 else np.clip((points - a) @ ab / denom, 0.0, 1.0)
-    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
+    return axis_norms(points - (a + t[:, None] * ab), axis=1)
 
 
 def puddle_cost_rate(points: np.ndarray, puddles: tuple[Puddle, ...], penalty: float,

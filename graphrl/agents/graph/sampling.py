@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from graphrl.tasks.base import Prior
+from graphrl.tasks.norms import axis_norms
 
 
 def sample_new_node(prior: Prior, rng: np.random.Generator, here: np.ndarray, n: int,
@@ -17,7 +18,7 @@ def sample_new_node(prior: Prior, rng: np.random.Generator, here: np.ndarray, n:
     d = prior.dim
     t = rng.uniform(min(t_lo, t_hi), max(t_lo, t_hi), n)
     direction = rng.normal(size=(n, d))
-    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    direction /= axis_norms(direction, axis=1, keepdims=True)
     speed = prior.v_max * rng.uniform(size=n) ** (1.0 / d)  # uniform in the ball
     return prior.local_model(here, direction * speed[:, None], t)
 

@@ -21,6 +21,7 @@ from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.exploration import local_gp
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.agents.graph.queue import NODE, ExplorationQueue
+from graphrl.tasks.norms import axis_norms
 
 # below this length a step has no direction (guards the division that normalises it)
 MIN_STEP_LENGTH = 1e-12
@@ -56,7 +57,7 @@ class BlockedCones:
         if not near:
             return blocked
         step = targets - origin
-        length = np.linalg.norm(step, axis=1, keepdims=True)
+        length = axis_norms(step, axis=1, keepdims=True)
         cos = (step / np.maximum(length, MIN_STEP_LENGTH)) @ self.blocked_dir[near].T
         return np.max(cos, axis=1) > np.cos(np.radians(self.angle_deg))
 
