@@ -9,7 +9,7 @@ import pytest
 
 # What an agent may import: the agents themselves, the prior's side of a task, parameters.
 AGENT_MAY_IMPORT = ("graphrl", "graphrl.agents", "graphrl.params", "graphrl.tasks",
-                    "graphrl.tasks.base", "graphrl.tasks.goals")
+                    "graphrl.tasks.base", "graphrl.tasks.goals", "graphrl.tasks.norms")
 
 
 def fresh_imports(module: str) -> set[str]:
