@@ -223,7 +223,10 @@ def bench_scaling(max_nodes: int, seed: int = 0) -> pd.DataFrame:
         t1 = time.perf_counter()
         planners.V.replan()
         t2 = time.perf_counter()
+        # V^exp is lazy: its sweep runs when line 13 reads it, at the successors of the
+        # node the agent stands on (here the new node), so that read is what is timed
         planners.V_exp.replan()
+        planners.value_exp_at(list(graph.succ[i]))
         t3 = time.perf_counter()
         window.append((t2 - t1, t3 - t0, t3 - t2))
         if graph.n_nodes in checkpoints:
