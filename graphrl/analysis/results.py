@@ -10,6 +10,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -64,6 +65,11 @@ SUMMARY_SCHEMA = pa.schema([
     ("wall_time_median", pa.float64()),
     ("oracle_converged", pa.bool_()),           # the optimum passed the refinement check
 ])
+
+
+def gap_percent_of(ret, optimal):
+    """How much worse than the optimum, in % of its magnitude (returns are negative)."""
+    return 100.0 * (optimal - ret) / np.abs(optimal)
 
 
 def _atomic(path: Path, write) -> None:

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA
+from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, gap_percent_of
 
 # "time to within x % of the optimum" is reported for these gaps
 GAP_THRESHOLDS = (10.0, 5.0, 2.0)
@@ -41,11 +41,6 @@ def collected_table(runs: pd.DataFrame) -> pa.Table:
         if "group" not in runs else runs
     return pa.Table.from_pandas(runs[COLLECTED_SCHEMA.names], schema=COLLECTED_SCHEMA,
                                 preserve_index=False)
-
-
-def gap_percent_of(ret, optimal):
-    """How much worse than the optimum, in % of its magnitude (returns are negative)."""
-    return 100.0 * (optimal - ret) / np.abs(optimal)
 
 
 def _pct(gap: float) -> str:

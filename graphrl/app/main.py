@@ -28,6 +28,7 @@ from graphrl.analysis.results import (
     INTERRUPTED,
     RunFileError,
     fingerprint,
+    gap_percent_of,
     metrics_table,
     read_json,
     read_parquet,
@@ -35,7 +36,6 @@ from graphrl.analysis.results import (
     write_json,
     write_table,
 )
-from graphrl.analysis.summary import gap_percent_of
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.params import ConfigError

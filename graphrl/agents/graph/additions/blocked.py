@@ -21,6 +21,7 @@ from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.exploration import local_gp
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.agents.graph.queue import NODE, ExplorationQueue
+from graphrl.tasks.norms import axis_norms
 
 # below this length a step has no direction (guards the division that normalises it)
 MIN_STEP_LENGTH = 1e-12
@@ -56,7 +57,7 @@ class BlockedCones:
         if not near:
             return blocked
         step = targets - origin
-        length = np.linalg.norm(step, axis=1, keepdims=True)
+        length = axis_norms(step, axis=1, keepdims=True)
         cos = (step / np.maximum(length, MIN_STEP_LENGTH)) @ self.blocked_dir[near].T
         return np.max(cos, axis=1) > np.cos(np.radians(self.angle_deg))
 
@@ -71,12 +72,14 @@ class BlockedCones:
         if items:
             ids = np.array(items)
             pos = np.where((q.kind[ids] == NODE)[:, None], q.pos[ids],
-                           g.positions[np.asarray(g.dst)[np.maximum(q.edge[ids], 0)]])
+                           g.positions[g.arrays.dst[np.maximum(q.edge[ids], 0)]])
             dead = ids[self.in_cone(here, pos)]
             if len(dead):
                 q.deactivate(dead)
                 self.pruned += len(dead)
-        untried = [j for j, e in g.succ[x].items() if not g.visited[e]]
+        # x's successors over untried edges, in the order of g.succ[x] (its out-list)
+        out = g.arrays.edges_of(x, "out")
+        untried = g.arrays.dst[out[~g.arrays.out_visited(out)]].tolist()
         if untried:
             for j in np.array(untried)[self.in_cone(here, g.positions[untried])]:
                 g.remove_edge(x, int(j))
