@@ -45,28 +45,45 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
     """Return of the finest grid's path after refinement, executed in the hidden world.
 
     Only for tasks with obstacles, where fast marching converges at first order (see
-    `graphrl.oracle.path`). The path is replayed segment by segment at full speed; a replay
-    that ends in contact or outside the goal does not count (-inf).
+    `graphrl.oracle.path`). A replay that ends in contact or outside the goal does not
+    count (-inf).
     """
     prior = task.prior
     w = np.vstack([prior.start, descend(T, axes, prior.start)])
     rng = np.random.default_rng(0)  # the oracle is a fixed function of the task
+    w = refine_polyline(task, w, rng, resolution=COLLISION_RESOLUTION)
+    return replay_polyline(task, w, rng), len(w)
+
+
+def refine_polyline(task: Task, w: np.ndarray, rng: np.random.Generator,
+                    resolution: float) -> np.ndarray:
+    """`refine` once per spacing of REFINE_SPACINGS (coarse to fine), in the hidden world."""
+    prior = task.prior
     for spacing in REFINE_SPACINGS:
         try:
             w, _ = refine(resample(w, spacing), task.cost_rate, task.blocked, prior.in_goal,
-                          prior.lo, prior.hi, prior.v_max, rng,
-                          resolution=COLLISION_RESOLUTION, step=spacing / 2)
+                          prior.lo, prior.hi, prior.v_max, rng, resolution=resolution,
+                          step=spacing / 2)
         except ValueError:  # a resampled segment grazes an obstacle: keep the last path
             continue
+    return w
+
+
+def replay_polyline(task: Task, w: np.ndarray, rng: np.random.Generator) -> float:
+    """The return of driving the hidden world along the polyline `w` at full speed, segment
+    by segment; -inf if a segment is stopped by a contact or the end is not in the goal."""
+    prior = task.prior
     world = task.make_world(rng)
     reward = 0.0
     for a, b in zip(w[:-1], w[1:], strict=True):
         length = float(np.linalg.norm(b - a))
+        if length == 0.0:
+            continue
         # the oracle may drive the hidden world directly: full speed along the segment
         reward += world.hold((b - a) * (prior.v_max / length), length / prior.v_max)
         if not np.allclose(world.state, b, atol=REPLAY_ATOL):
-            return float("-inf"), len(w)
-    return (reward if bool(prior.in_goal(world.state)) else float("-inf")), len(w)
+            return float("-inf")
+    return reward if bool(prior.in_goal(world.state)) else float("-inf")
 
 
 def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
