@@ -1,0 +1,92 @@
+"""The Gymnasium environments (graphrl.gym): registration, check_env, the step's contract."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import graphrl.gym  # noqa: E402  (registers the environments)
+
+
+@pytest.mark.parametrize("env_id", sorted(graphrl.gym.ENVIRONMENTS))
+def test_check_env_passes(env_id):
+    env = gym.make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning from the checker either
+        check_env(env.unwrapped)
+
+
+def test_step_holds_the_velocity_for_one_interval():
+    env = gym.make("graphrl/PuddleWorld-v0", penalty=0.0, puddles=[])
+    obs, info = env.reset(seed=0)
+    np.testing.assert_array_equal(obs, [0.25, 0.6])
+    obs, reward, terminated, truncated, info = env.step(np.array([1.0, 0.0]))
+    np.testing.assert_allclose(obs, [0.30, 0.6], atol=1e-12)
+    assert info["duration"] == pytest.approx(0.05)
+    assert reward == pytest.approx(-0.05)  # cost rate 1 outside puddles
+    assert not terminated and not truncated
+    # clipped to the norm v_max: (1, 1) moves 0.05 along the diagonal
+    obs2, *_ = env.step(np.array([5.0, 5.0]))
+    assert np.linalg.norm(obs2 - obs) == pytest.approx(0.05)
+
+
+def test_terminated_at_the_goal_truncated_at_max_episode_time():
+    env = gym.make("graphrl/PuddleWorld-v0", control_interval=0.5)
+    env.reset(seed=0)
+    total, steps = 0.0, 0
+    while True:
+        _, reward, terminated, truncated, info = env.step(np.array([0.0, 0.0]))
+        total, steps = total + reward, steps + 1
+        if terminated or truncated:
+            break
+    assert truncated and not terminated and steps == 40  # 20 s in 0.5 s steps
+    assert info["time"] == pytest.approx(20.0) and total == pytest.approx(-20.0)
+    env.reset()
+    for _ in range(100):  # straight to the goal x + y >= 1.9, past the puddles' end
+        _, _, terminated, truncated, _ = env.step(np.array([0.6, 0.8]))
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+
+
+def test_layout_by_keywords_and_bad_keyword():
+    env = gym.make("graphrl/PuddleMaze-v0", start=[0.2, 0.1],
+                   goal={"kind": "box", "lo": [0.8, 0.8], "hi": [1.0, 1.0]})
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(obs, [0.2, 0.1])
+    with pytest.raises(ValueError, match="penalty"):
+        gym.make("graphrl/PuddleWorld-v0", penalty=-1.0)
+    with pytest.raises(ValueError, match="wall"):
+        gym.make("graphrl/PuddleWorld-v0", wall=3)
+
+
+def test_seeding_the_noise():
+    def run(seed):
+        env = gym.make("graphrl/PuddleWorld-v0", velocity_noise=0.1)
+        env.reset(seed=seed)
+        return [env.step(np.array([1.0, 0.0]))[0] for _ in range(5)]
+
+    np.testing.assert_array_equal(run(3), run(3))
+    assert not np.array_equal(run(3), run(4))
+
+
+def test_score_against_the_oracle(tmp_path):
+    env = gym.make("graphrl/PuddleWorld-v0", puddles=[], penalty=0.0)
+    corner = np.array([0.9, 1.0])  # the nearest goal point the box's top wall lets through
+
+    def policy(obs):
+        aim = corner + 1e-3 - obs
+        return aim / np.linalg.norm(aim)
+
+    row = graphrl.gym.score(env, policy, cache_dir=tmp_path, resolutions=(201, 401))
+    assert row["eval_reached_goal"] and row["eval_rollouts"] == 1
+    # no puddles: the optimum is the straight line to that corner
+    best = -float(np.linalg.norm(corner - [0.25, 0.6]))
+    assert row["optimal_return"] == pytest.approx(best, rel=2e-3)
+    assert row["eval_return"] == pytest.approx(best, abs=0.06)  # whole 0.05 s steps
+    assert row["gap_percent"] == pytest.approx(
+        100 * (row["optimal_return"] - row["eval_return"]) / abs(row["optimal_return"]))
