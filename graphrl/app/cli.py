@@ -49,6 +49,7 @@ def precheck(config_name: str, args: list[str]) -> None:
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
+    from graphrl.app import config
     from graphrl.app.config import CONF_DIR  # registers the schemas
     from graphrl.app.main import build_run_task, check_config
     from graphrl.params import ConfigError
@@ -66,6 +67,7 @@ def precheck(config_name: str, args: list[str]) -> None:
             else:
                 first.append(o.input_line)
         if search:
+            config.IMPORT_DIRS[:] = [s.removeprefix("file://") for s in search]  # _target_
             first.append(f"hydra.searchpath=[{','.join(search)}]")
         with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
             cfg = compose(config_name=config_name, overrides=first)

@@ -126,8 +126,56 @@ def _kind_of(group: dict[str, Any], registry: dict[str, Any], key: str) -> Any:
     return registry[kind].params
 
 
+# directories a task class's module is also looked up in (`_target_`), besides sys.path:
+# the config directories of `--config-dir` / `hydra.searchpath` (the CLI's pre-check adds
+# them here; inside the Hydra app they come from the Hydra config) and the current one
+IMPORT_DIRS: list[str] = []
+
+
+def _search_dirs() -> list[str]:
+    dirs = list(IMPORT_DIRS)
+    from hydra.core.hydra_config import HydraConfig
+
+    if HydraConfig.initialized():
+        dirs += [s.path for s in HydraConfig.get().runtime.config_sources
+                 if s.schema == "file"]
+    return [*dirs, str(Path.cwd())]
+
+
+def task_class(target: Any) -> type:
+    """The task class a config's `_target_` names by import path (graphrl/tasks/api.py)."""
+    import importlib
+    import sys
+
+    if not isinstance(target, str) or "." not in target.strip("."):
+        raise ConfigError("task._target_", f"={target!r} must be an import path "
+                                           "'module.TaskClass'")
+    module_name, _, attr = target.rpartition(".")
+    try:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as err:
+            if err.name is None or module_name.split(".")[0] != err.name.split(".")[0]:
+                raise
+            extra = [d for d in _search_dirs() if d not in sys.path]
+            sys.path[len(sys.path):] = extra  # after everything installed: never shadows it
+            module = importlib.import_module(module_name)
+    except Exception as err:  # an import error or one raised by the module itself
+        raise ConfigError("task._target_", f"={target!r} cannot be imported: "
+                                           f"{type(err).__name__}: {err}") from None
+    cls = getattr(module, attr, None)
+    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)
+            and callable(getattr(cls, "build", None))):
+        raise ConfigError("task._target_", f"={target!r} is not a task class: a dataclass "
+                                           "with a build(controller, variant, name) method")
+    return cls
+
+
 def task_params(cfg: DictConfig) -> Any:
     task = plain(cfg.task)
+    if isinstance(task, dict) and "_target_" in task:
+        cls = task_class(task["_target_"])
+        return build(cls, {k: v for k, v in task.items() if k != "_target_"}, "task")
     return build(_kind_of(task, TASKS, "task"), task, "task")
 
 

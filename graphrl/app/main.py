@@ -67,7 +67,7 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
 
 def check_config(cfg: DictConfig) -> None:
     """Build everything a run needs, so errors surface before any work is done."""
-    build_run_task(cfg)
+    oracle_lib.check_task(build_run_task(cfg))
     config.agent_params(cfg)
     config.budget(cfg)
     config.oracle_config(cfg)

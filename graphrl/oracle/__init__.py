@@ -62,6 +62,8 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
     reward = 0.0
     for a, b in zip(w[:-1], w[1:], strict=True):
         length = float(np.linalg.norm(b - a))
+        if length == 0.0:  # a repeated waypoint: nothing to drive
+            continue
         # the oracle may drive the hidden world directly: full speed along the segment
         reward += world.hold((b - a) * (prior.v_max / length), length / prior.v_max)
         if not np.allclose(world.state, b, atol=REPLAY_ATOL):
@@ -69,7 +71,19 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
     return (reward if bool(prior.in_goal(world.state)) else float("-inf")), len(w)
 
 
+def check_task(task: Task) -> None:
+    """Refuse, in one line, a task the oracle cannot solve: one that provides no cost
+    rate (a task class may leave it out), or has more than 3 dimensions (no grid fits)."""
+    if task.cost_rate is None:
+        raise ConfigError("oracle: the task provides no cost rate (Task.cost_rate), so its "
+                          "optimal return cannot be computed")
+    if not 1 <= task.prior.dim <= 3:
+        raise ConfigError(f"oracle: the task has {task.prior.dim} dimensions; the "
+                          "fast-marching oracle solves 1-D to 3-D tasks only")
+
+
 def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
+    check_task(task)
     prior = task.prior
     finest: dict[str, Any] = {}
     try:

@@ -144,4 +144,6 @@ def build_task(params: Any, controller: ControllerParams, variant: VariantParams
     for kind in TASKS.values():
         if isinstance(params, kind.params):
             return kind.build(params, controller, variant, name)
+    if callable(getattr(params, "build", None)):  # a task class (graphrl/tasks/api.py)
+        return params.build(controller, variant, name)
     raise TypeError(f"not a task's parameters: {type(params).__name__}")
