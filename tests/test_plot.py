@@ -70,11 +70,13 @@ def test_plot_cli_writes_figures_and_tables(sweep, tmp_path):
     assert s.loc["graph", "n_within_2pct"] == 1
     assert s.loc["graph", "time_to_2pct_median"] == pytest.approx(30.0)
     assert np.isnan(s.loc["qlearn", "time_to_10pct_median"])
-    assert s.loc["qlearn", "final_return_ci_half_width"] == 0.0  # one seed
+    assert np.isnan(s.loc["qlearn", "final_return_ci_half_width"])  # one seed: no CI
     assert s.loc["graph", "wall_time_median"] == pytest.approx(6.0)
     md = (out / "t_summary.md").read_text()
     assert "| puddle | graph | 2 |" in md and "22.5 (2/2)" in md and "30.0 (1/2)" in md
     assert "— (0/1)" in md
+    one_seed = next(line for line in md.splitlines() if "| qlearn |" in line)
+    assert "±" not in one_seed and "[" not in one_seed  # no interval printed for n = 1
     assert md.strip() in proc.stdout
     assert not list(out.glob(".*.tmp"))
 
@@ -180,3 +182,25 @@ def test_agent_summary_has_median_gap_ci_and_first_goal_time(sweep):
     assert s.loc["graph", "n_found_goal"] == 2
     md = summary_markdown(s.reset_index())
     assert "1.67 [0.83, 2.50]" in md and "17.5 (2/2)" in md and "| 2/2 |" in md
+
+
+def test_bootstrap_is_scipys_and_one_seed_has_no_interval():
+    from scipy.stats import bootstrap
+
+    from graphrl.analysis.summary import BOOTSTRAP_SEED, agent_summary, summary_markdown
+
+    x = np.array([1.0, 2.0, 4.0, 8.0, 3.0])
+    ref = bootstrap((x,), np.mean, n_resamples=1000, method="percentile",
+                    rng=np.random.default_rng(BOOTSTRAP_SEED)).confidence_interval
+    _, lo, hi = bootstrap_mean_ci(x)
+    assert (float(lo), float(hi)) == (ref.low, ref.high)
+    mean, lo, hi = bootstrap_mean_ci([-1.5])
+    assert mean == -1.5 and np.isnan(lo) and np.isnan(hi)
+    runs = pd.DataFrame({"task": "puddle", "agent": "graph", "seed": 0, "episode": [0, 5],
+                         "training_time": [0.0, 10.0], "eval_return": [-20.0, -1.3],
+                         "eval_reached_goal": [False, True], "optimal_return": -1.2,
+                         "n_nodes": [1, 50], "wall_time": [0.1, 1.0], "run_dir": "r0",
+                         "run_wall_time": 1.0})
+    table = summary_markdown(agent_summary(runs))
+    row = table.splitlines()[2]
+    assert "±" not in row and "[" not in row and "| -1.3000 |" in row

@@ -87,36 +87,40 @@ def per_run(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values(["task", "agent", "seed"]).reset_index(drop=True)
 
 
-def bootstrap_mean_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
-                      seed: int = BOOTSTRAP_SEED):
-    """Mean over axis 0 (the seeds) and its percentile bootstrap interval: resample the
-    seeds with replacement. values: (n_seeds,) or (n_seeds, n_points). Returns mean, lo, hi.
-    Identical seeds give an interval of exactly zero width."""
+def _bootstrap(values, statistic, n_resamples: int, level: float, seed: int):
+    """`statistic` over axis 0 (the seeds) and its percentile bootstrap interval by
+    `scipy.stats.bootstrap` (the seeds resampled with replacement, a generator seeded with
+    `seed`). With fewer than two seeds there is no interval: lo and hi are NaN."""
+    from scipy.stats import bootstrap
+
     values = np.asarray(values, dtype=float)
     n = values.shape[0]
     flat = values.reshape(n, -1)
-    mean = flat.mean(axis=0)
-    counts = np.random.default_rng(seed).multinomial(n, np.full(n, 1.0 / n), size=n_resamples)
-    # resampled means as mean + resampled deviations: exact zero width for identical seeds
-    means = mean + counts @ (flat - mean) / n
-    alpha = (1.0 - level) / 2.0
-    lo, hi = np.quantile(means, [alpha, 1.0 - alpha], axis=0)
     shape = values.shape[1:]
-    return mean.reshape(shape), lo.reshape(shape), hi.reshape(shape)
+    centre = statistic(flat, axis=0)
+    if n < 2:
+        nan = np.full(flat.shape[1], np.nan)
+        return centre.reshape(shape), nan.reshape(shape), nan.reshape(shape)
+    # percentile: identical seeds give an interval of exactly zero width (BCa is undefined)
+    ci = bootstrap((flat,), statistic, n_resamples=n_resamples, confidence_level=level,
+                   method="percentile", axis=0, vectorized=True,
+                   rng=np.random.default_rng(seed)).confidence_interval
+    lo, hi = np.asarray(ci.low, dtype=float), np.asarray(ci.high, dtype=float)
+    return centre.reshape(shape), lo.reshape(shape), hi.reshape(shape)
+
+
+def bootstrap_mean_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
+                      seed: int = BOOTSTRAP_SEED):
+    """Mean over axis 0 (the seeds) and its percentile bootstrap interval (scipy.stats.
+    bootstrap). values: (n_seeds,) or (n_seeds, n_points). Returns mean, lo, hi; lo and hi
+    are NaN for one seed. Identical seeds give an interval of exactly zero width."""
+    return _bootstrap(values, np.mean, n_resamples, level, seed)
 
 
 def bootstrap_median_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
                         seed: int = BOOTSTRAP_SEED):
     """As `bootstrap_mean_ci`, for the median: robust to a seed that never reaches the goal."""
-    values = np.asarray(values, dtype=float)
-    n = values.shape[0]
-    flat = values.reshape(n, -1)
-    idx = np.random.default_rng(seed).integers(0, n, size=(n_resamples, n))
-    medians = np.median(flat[idx], axis=1)
-    alpha = (1.0 - level) / 2.0
-    lo, hi = np.quantile(medians, [alpha, 1.0 - alpha], axis=0)
-    shape = values.shape[1:]
-    return np.median(flat, axis=0).reshape(shape), lo.reshape(shape), hi.reshape(shape)
+    return _bootstrap(values, np.median, n_resamples, level, seed)
 
 
 def _fmt(v, digits: int) -> str:
@@ -197,10 +201,13 @@ def summary_markdown(summary: pd.DataFrame) -> str:
              "|" + "---|" * (10 + len(GAP_THRESHOLDS))]
     for _, r in summary.iterrows():
         cells = [str(r.task), str(r.agent), str(r.n_seeds),
-                 f"{r.final_return_mean:.4f} ± {r.final_return_ci_half_width:.4f}",
+                 # one seed: no interval to print
+                 f"{r.final_return_mean:.4f}" + (
+                     f" ± {r.final_return_ci_half_width:.4f}" if r.n_seeds > 1 else ""),
                  f"{r.gap_percent:.2f}",
-                 f"{r.gap_percent_median:.2f} [{r.gap_percent_median_ci_low:.2f}, "
-                 f"{r.gap_percent_median_ci_high:.2f}]",
+                 f"{r.gap_percent_median:.2f}" + (
+                     f" [{r.gap_percent_median_ci_low:.2f}, {r.gap_percent_median_ci_high:.2f}]"
+                     if r.n_seeds > 1 else ""),
                  f"{r.n_reached_goal}/{r.n_seeds}",
                  f"{_fmt(r.time_to_goal_median, 1)} ({r.n_found_goal}/{r.n_seeds})"]
         cells += [f"{_fmt(r[f'time_to_{_pct(g)}_median'], 1)} "
@@ -210,7 +217,8 @@ def summary_markdown(summary: pd.DataFrame) -> str:
     optima = ", ".join(f"{t} {o:.4f}" for t, o in
                        summary.groupby("task").optimal_return.first().items())
     lines += ["", f"optimal return (oracle): {optima}. CI: percentile bootstrap over "
-              f"seeds ({BOOTSTRAP_RESAMPLES} resamples); gap of the mean final return, and the "
+              f"seeds (scipy.stats.bootstrap, {BOOTSTRAP_RESAMPLES} resamples; none for one "
+              "seed); gap of the mean final return, and the "
               "median of the seeds' final gaps with its CI; reach the goal: final greedy "
               "policy; times: first evaluation reaching the goal / within the gap, median "
               "over the seeds that got there (k/n); "
