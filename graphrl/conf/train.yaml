@@ -16,7 +16,9 @@ defaults:
   - ablation: none
   # an experiment config (conf/experiment/, `# @package _global_`) overrides all of the above
   - experiment: null
-  - override hydra/launcher: joblib
+  # joblib, one job per core (conf/hydra/launcher/joblib_cores.yaml); on a cluster
+  # hydra/launcher=slurm, on one machine also submitit_local (README)
+  - override hydra/launcher: joblib_cores
 
 seed: 0
 train:
@@ -37,10 +39,6 @@ snapshots:            # save the graph during training (Fig. 2): at these traini
 progress: true
 
 hydra:
-  launcher:
-    # multirun jobs run in parallel, one process per core; each seeds its own generators
-    # from its config, so results do not depend on n_jobs
-    n_jobs: ${oc.env:GRAPHRL_JOBS,-1}   # -1: one job per core
   job:
     name: train
     env_set:
