@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import platform
 import shlex
 import sys
@@ -22,6 +23,7 @@ from graphrl.analysis.results import metrics_table, write_json, write_table
 from graphrl.analysis.summary import gap_percent_of
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, plain
+from graphrl.app.progress import RunProgress
 from graphrl.params import ConfigError
 from graphrl.tasks.registry import Task, build_task
 from graphrl.training import Rollout, rollout, train
@@ -62,7 +64,14 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
     if not cache.is_absolute():
         cache = _origin() / cache
     resolutions = oracle.resolutions or task.oracle_resolutions
-    return oracle_lib.cached(task, task_spec(cfg), cache, tuple(resolutions))
+    spec = task_spec(cfg)
+    if not (cache / f"{task.name}-{oracle_lib.task_key(spec, resolutions)}.json").exists():
+        # the arm's takes minutes: say what is being computed (stdout and the run's log)
+        logging.getLogger("graphrl.oracle").info(
+            "oracle: the optimal return of %s by fast marching on %s grids%s, then cached in "
+            "%s", task.name, "/".join(map(str, resolutions)),
+            " and path refinement" if task.blocked is not None else "", cache)
+    return oracle_lib.cached(task, spec, cache, tuple(resolutions))
 
 
 def check_config(cfg: DictConfig) -> None:
@@ -90,36 +99,6 @@ class TrainSummary:
         return float(gap_percent_of(self.final_return, self.optimal_return))
 
 
-class _ProgressBar:
-    """Episode, training time and the latest greedy return, as a rich progress bar."""
-
-    def __init__(self, enabled: bool, total: float, label: str) -> None:
-        self.enabled = enabled
-        if not enabled:
-            return
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-        self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
-                                 TextColumn("{task.fields[status]}"), TimeElapsedColumn(),
-                                 transient=False)
-        self.task = self.progress.add_task(label, total=total, status="")
-        self.last_return = float("nan")
-        self.progress.start()
-
-    def update(self, agent, row: dict | None = None) -> None:
-        if not self.enabled:
-            return
-        if row is not None:
-            self.last_return = row["eval_return"]
-        self.progress.update(self.task, completed=agent.training_time,
-                             status=f"episode {agent.episode}  training time "
-                                    f"{agent.training_time:7.1f}s  return {self.last_return:8.4f}")
-
-    def close(self) -> None:
-        if self.enabled:
-            self.progress.stop()
-
-
 def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     """One training run; writes metrics, the agent's tables, the best path and run.json."""
     out = Path(output_dir)
@@ -135,8 +114,12 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     variant = config.variant_params(cfg).name
     # one curve per agent preset and variant: "graph", "graph+noise", ...
     label = params.name if variant == "none" else f"{params.name}+{variant}"
-    bar = _ProgressBar(bool(cfg.progress) and sys.stderr.isatty(), budget.max_training_time,
-                       f"{task.name}/{label} seed {seed}")
+    # a bar in a terminal; plain lines to stdout and train.log otherwise, and in a multirun
+    # (whose workers' bars would overwrite each other)
+    multirun = HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
+    bar = RunProgress(bool(cfg.progress), budget.max_training_time, budget.max_episodes,
+                      f"{task.name}/{label} seed {seed}",
+                      bar=sys.stderr.isatty() and not multirun)
     wall0 = time.perf_counter()
     try:
         snaps = config.snapshot_config(cfg)
@@ -157,7 +140,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
                        snapshot_times=list(snaps.times),
                        on_snapshot=save_snapshot)
     finally:
-        bar.close()
+        bar.close(agent)
     wall = time.perf_counter() - wall0
 
     tables = agent.tables()  # keyed by file stem: graph_nodes, ps_model, td_weights, ...
