@@ -15,6 +15,9 @@ from matplotlib.patches import Circle, Rectangle
 
 from graphrl.tasks.arm import centre_of_mass, joint_positions
 
+# Okabe & Ito's colour-blind-safe colours (graphrl.analysis.plots.PALETTE)
+START, END, TIP, GOAL = "#0072B2", "#D55E00", "#E69F00", "#009E73"
+
 
 def path_states(run_dir: Path, dim: int) -> tuple[np.ndarray, np.ndarray, float]:
     """States, times and return of the run's best (greedy) path."""
@@ -36,41 +39,49 @@ def arm_figure(task, run_dir: Path, title: str | None = None, every: float = 0.1
     poses = along(states, times, every)
     fig = Figure(figsize=(7.0, 3.2), layout="constrained")
     ax, ax_com = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
-    for lo, hi in zip(world.obstacles.lo, world.obstacles.hi, strict=True):
-        ax.add_patch(Rectangle(lo, *(hi - lo), color="0.55"))
+    for k, (lo, hi) in enumerate(zip(world.obstacles.lo, world.obstacles.hi, strict=True)):
+        ax.add_patch(Rectangle(lo, *(hi - lo), color="0.55",
+                               label="obstacles" if k == 0 else None))
     goal = task.prior.goal
-    ax.add_patch(Circle(goal.center, goal.radius, color="tab:red", alpha=0.5, linewidth=0))
+    ax.add_patch(Circle(goal.center, goal.radius, color=GOAL, alpha=0.5, linewidth=0,
+                        label="goal disk (tip)"))
     shades = np.linspace(0.25, 0.9, len(poses))
-    for q, shade in zip(poses, shades, strict=True):
+    for k, (q, shade) in enumerate(zip(poses, shades, strict=True)):
         p = joint_positions(q, world.body)
-        ax.plot(p[:, 0], p[:, 1], "-", color=(0.1, 0.2, 0.5, shade), linewidth=0.8)
+        ax.plot(p[:, 0], p[:, 1], "-", color=(0.35, 0.35, 0.35, shade), linewidth=0.8,
+                label=f"arm every {every:g} s" if k == 0 else None)
     p = joint_positions(states[0], world.body)
-    ax.plot(p[:, 0], p[:, 1], "-o", color="tab:green", linewidth=2.0, markersize=2.5,
+    ax.plot(p[:, 0], p[:, 1], "-o", color=START, linewidth=2.0, markersize=2.5,
             label="start")
     p = joint_positions(states[-1], world.body)
-    ax.plot(p[:, 0], p[:, 1], "-o", color="tab:red", linewidth=2.0, markersize=2.5,
+    ax.plot(p[:, 0], p[:, 1], "-o", color=END, linewidth=2.0, markersize=2.5,
             label="end")
     tip = joint_positions(along(states, times, 0.01), world.body)[:, -1]
-    ax.plot(tip[:, 0], tip[:, 1], color="tab:orange", linewidth=0.8, label="tip")
-    ax.plot(0, 0, "ks", markersize=5)
+    ax.plot(tip[:, 0], tip[:, 1], color=TIP, linewidth=0.8, label="tip path")
+    ax.plot(0, 0, "ks", markersize=5, label="base (shoulder)")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     reach = world.body.reach
     ax.set_xlim(-reach, reach)
     ax.set_ylim(-0.6, reach)
     ax.set_aspect("equal")
-    ax.legend(loc="lower left", fontsize=6, frameon=False)
+    ax.legend(loc="lower left", fontsize=6, frameon=False, ncol=2)
     ax.set_title(f"learned motion: {times[-1]:.2f} s, return {ret:.3f}")
 
     com = centre_of_mass(along(states, times, 0.01), world.body)
     for half, colour, label in ((world.support, "k", "support polygon"),
-                                (world.neutral, "tab:green", "neutral zone")):
+                                (world.neutral, GOAL, "neutral zone")):
         ax_com.add_patch(Rectangle(-half, *(2 * half), fill=False, edgecolor=colour,
                                    label=label))
-    ax_com.plot(com[:, 0], com[:, 1], color="tab:red", linewidth=1.0, label="CoM")
+    ax_com.plot(com[:, 0], com[:, 1], color=END, linewidth=1.0, label="centre of mass")
     lim = 1.15 * world.support
     ax_com.set_xlim(-lim[0], lim[0])
     ax_com.set_ylim(-lim[1], lim[1])
     ax_com.set_aspect("equal")
-    ax_com.legend(loc="lower left", fontsize=6, frameon=False)
+    ax_com.legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=3, fontsize=6,
+                  frameon=False)
+    ax_com.set_xlabel("x (m)")
+    ax_com.set_ylabel("y (m)")
     ax_com.set_title("centre of mass")
     if title:
         fig.suptitle(title, fontsize=8)

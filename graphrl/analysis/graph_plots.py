@@ -37,8 +37,12 @@ def _label(name: str, t: float) -> str:
     return f"goal first reached (t = {t:.0f} s)" if name == "first_goal" else f"t = {t:.0f} s"
 
 
+# Okabe & Ito's colour-blind-safe colours (graphrl.analysis.plots.PALETTE)
+PATH, TARGETS, GOAL = "#D55E00", "#E69F00", "#009E73"
+
+
 def _goal_patch(ax, goal) -> None:
-    style = {"fill": False, "edgecolor": "tab:green", "linewidth": 1.0}
+    style = {"fill": False, "edgecolor": GOAL, "linewidth": 1.0}
     if isinstance(goal, Disk):
         ax.add_patch(Circle(goal.center, goal.radius, **style))
     elif isinstance(goal, Box):
@@ -48,7 +52,7 @@ def _goal_patch(ax, goal) -> None:
         xs = np.linspace(0, 1, 200)
         a = np.asarray(goal.a, float)
         if abs(a[1]) > 1e-12:
-            ax.plot(xs, (goal.b - a[0] * xs) / a[1], color="tab:green", linewidth=1.0)
+            ax.plot(xs, (goal.b - a[0] * xs) / a[1], color=GOAL, linewidth=1.0)
 
 
 def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
@@ -59,8 +63,8 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
     gx, gy = np.meshgrid(xs, xs)
     depth = task.cost_rate(np.column_stack([gx.ravel(), gy.ravel()])).reshape(gx.shape) - 1.0
     for k, (ax, (label, d)) in enumerate(zip(axes, panels, strict=True)):
-        ax.imshow(depth, origin="lower", extent=(0, 1, 0, 1), cmap="Blues",
-                  vmin=0, vmax=max(depth.max(), 1e-9), interpolation="bilinear")
+        image = ax.imshow(depth, origin="lower", extent=(0, 1, 0, 1), cmap="Blues",
+                          vmin=0, vmax=max(depth.max(), 1e-9), interpolation="bilinear")
         nodes = pq.read_table(d / "graph_nodes.parquet").to_pandas()
         edges = pq.read_table(d / "graph_edges.parquet").to_pandas()
         pos = nodes[["x0", "x1"]].to_numpy()
@@ -72,10 +76,10 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
         targets = d / "graph_targets.parquet"
         if targets.exists():
             t = pq.read_table(targets).to_pandas()
-            ax.plot(t.x0, t.x1, ".", color="tab:orange", markersize=0.8)
+            ax.plot(t.x0, t.x1, ".", color=TARGETS, markersize=0.8)
         path = pq.read_table(d / "best_path.parquet").to_pandas()
-        ax.plot(path.x0, path.x1, color="red", linewidth=1.2)
-        ax.plot(*task.prior.start, "o", color="tab:green", markersize=3)
+        ax.plot(path.x0, path.x1, color=PATH, linewidth=1.2)
+        ax.plot(*task.prior.start, "o", color=GOAL, markersize=3)
         _goal_patch(ax, task.prior.goal)
         ax.set_xlim(0, 1)
         ax.set_ylim(0, 1)
@@ -83,6 +87,22 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_title(f"({chr(97 + k)}) {label}\n{len(nodes)} nodes")
+    # what every colour and marker is, in the figure itself
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="k", marker=".", linestyle="none", markersize=3,
+                      label="graph nodes"),
+               Line2D([], [], color="0.35", linewidth=0.6, label="traversed edges"),
+               Line2D([], [], color=TARGETS, marker=".", linestyle="none", markersize=3,
+                      label="exploration targets (queue Q)"),
+               Line2D([], [], color=PATH, linewidth=1.2, label="greedy path"),
+               Line2D([], [], color=GOAL, marker="o", linestyle="none", markersize=3,
+                      label="start"),
+               Line2D([], [], color=GOAL, linewidth=1.0, label="goal boundary")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=6, frameon=False,
+               fontsize=6)
+    fig.colorbar(image, ax=list(axes), shrink=0.8, pad=0.01,
+                 label="cost rate − 1 (hidden: puddle depth × penalty)")
     if title:
         fig.suptitle(title, fontsize=8)
     return fig

@@ -80,9 +80,24 @@ def _tasks(curves: list[dict]) -> list[str]:
     return sorted({c["task"] for c in curves})
 
 
+# Okabe & Ito's colour-blind-safe palette (black is the optimum's line); no pink and
+# brown pair to confuse
+PALETTE = ("#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7", "#56B4E9", "#F0E442")
+
+
+def _color(i: int) -> str:
+    return PALETTE[i % len(PALETTE)]
+
+
 def _style(i: int) -> str:
-    """Solid for the first ten curves, then dashed: the colour cycle repeats after ten."""
-    return ("-", "--", ":")[(i // 10) % 3]
+    """Solid for the first curves, then dashed, then dotted: the palette repeats."""
+    return ("-", "--", ":")[(i // len(PALETTE)) % 3]
+
+
+def _finite(*arrays) -> np.ndarray:
+    """The finite values of the arrays (a one-seed curve has no band: NaN)."""
+    values = np.concatenate([np.ravel(a) for a in arrays])
+    return values[np.isfinite(values)]
 
 
 def _label(c: dict) -> str:
@@ -95,22 +110,27 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
     for ax, task in zip(axes, tasks, strict=True):
         cs = [c for c in curves if c["task"] == task]
         opt = float(np.median([c["optimal"] for c in cs]))
+        cut = Y_CUT * opt
         for i, c in enumerate(cs):
-            color = f"C{i}"
+            color = _color(i)
             ax.fill_between(c["grid"], c["lo"], c["hi"], step="post", color=color,
                             alpha=0.25, linewidth=0)
             ax.step(c["grid"], c["mean"], where="post", color=color, label=_label(c),
                     linestyle=_style(i))
+            if opt < 0:  # where the curve is below the axis cut: a thick bar at the cut
+                ax.step(c["grid"], np.where(c["mean"] < cut, cut, np.nan), where="post",
+                        color=color, linewidth=3.0, clip_on=False, solid_capstyle="butt")
         t_max = max(c["grid"][-1] for c in cs)
-        ax.axhline(opt, color="black", linestyle="--", linewidth=0.8, label="optimal")
+        ax.axhline(opt, color="black", linestyle="--", linewidth=0.8,
+                   label="optimal return (oracle)")
         ax.set_xlim(0, t_max)
-        lowest = min(float(c["lo"].min()) for c in cs)
+        lowest = min(float(_finite(c["lo"], c["mean"]).min()) for c in cs)
         if opt < 0:
-            top = max(opt, max(float(c["hi"].max()) for c in cs))
-            ax.set_ylim(Y_CUT * opt, top + 0.05 * abs(opt))
-            if lowest < Y_CUT * opt:  # say so in the legend: curves leave the axis
-                note = (f"axis cut at {Y_CUT:g} × optimum\n(lower, down to {lowest:.1f}:"
-                        "\ngoal not yet reached)").replace("-", "\u2212")
+            top = max(opt, max(float(_finite(c["hi"], c["mean"]).max()) for c in cs))
+            ax.set_ylim(cut, top + 0.05 * abs(opt))
+            if lowest < cut:  # say so in the legend: curves leave the axis
+                note = (f"thick bar: below the axis cut\n({Y_CUT:g} × optimum; down to "
+                        f"{lowest:.1f})").replace("-", "\u2212")
                 ax.plot([], [], linestyle="none", label=note)
         _finish(ax, "greedy evaluation return", task if len(tasks) > 1 else None,
                 cs[0]["statistic"])
@@ -120,7 +140,7 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
 
 
 def _finish(ax, ylabel: str, title: str | None, statistic: str = "mean") -> None:
-    ax.set_xlabel("training time (s)")
+    ax.set_xlabel("training time (s of agent movement)")
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
@@ -133,7 +153,7 @@ def _legend(ax, statistic: str = "mean") -> None:
     # neighbouring panel
     ncol = 2 if len(ax.get_legend_handles_labels()[0]) <= 9 else 1
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=ncol, frameon=False,
-              title=f"{statistic} over seeds, 95 % bootstrap CI", title_fontsize=7,
+              title=f"{statistic} over seeds, 95 % bootstrap CI (2+ seeds)", title_fontsize=7,
               handlelength=1.5, columnspacing=1.2)
 
 
@@ -144,7 +164,7 @@ def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
     for ax, task in zip(axes, tasks, strict=True):
         cs = [c for c in curves if c["task"] == task]
         for i, c in enumerate(cs):
-            color = f"C{i}"
+            color = _color(i)
 
             def gap(y, c=c):
                 return np.maximum(gap_percent_of(y, c["optimal"]), GAP_FLOOR)
