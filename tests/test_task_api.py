@@ -131,3 +131,7 @@ def test_train_walls_from_the_shell(tmp_path):
                           cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "run" / "metrics.parquet").exists() and "optimum" in proc.stdout
+    # evaluate finds the task class where the run found it (its Hydra snapshot)
+    proc = subprocess.run([graphrl, "evaluate", str(tmp_path / "run")], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0 and "(my_walls/graph seed 0)" in proc.stdout, proc.stderr

@@ -142,6 +142,20 @@ def _search_dirs() -> list[str]:
     return [*dirs, str(Path.cwd())]
 
 
+def import_dirs_of_run(run_dir: Path) -> None:
+    """Look a finished run's task class up where the run found it: the file config
+    directories its Hydra snapshot (.hydra/hydra.yaml) lists (`graphrl evaluate`, `plot`)."""
+    path = Path(run_dir) / ".hydra" / "hydra.yaml"
+    if not path.exists():
+        return
+    try:
+        sources = OmegaConf.load(path).hydra.runtime.config_sources
+        dirs = [str(s.path) for s in sources if s.schema == "file"]
+    except Exception:  # an unreadable snapshot: the module may still be importable
+        return
+    IMPORT_DIRS.extend(d for d in dirs if d not in IMPORT_DIRS)
+
+
 def task_class(target: Any) -> type:
     """The task class a config's `_target_` names by import path (graphrl/tasks/api.py)."""
     import importlib

@@ -211,6 +211,7 @@ def load_run(run_dir: Path) -> tuple[DictConfig, dict]:
     # config for runs made by calling run_train directly
     cfg = OmegaConf.load(cfg_path) if cfg_path.exists() else OmegaConf.create(meta["config"])
     cfg = _upgrade(cfg)
+    config.import_dirs_of_run(run_dir)  # where a task class (`_target_`) was found
     for stem in agent_kind(config.agent_params(cfg)).tables:
         if not (run_dir / f"{stem}.parquet").exists():
             raise ConfigError(f"run directory {str(run_dir)!r} is not a finished graphrl run "
