@@ -49,3 +49,21 @@ def test_piped_train_prints_progress_lines(tmp_path):
     assert len(lines) >= 2 and "100 %" in lines[-1] and "episode" in lines[-1]
     log = (tmp_path / "run" / "train.log").read_text()
     assert lines[-1].split(" - ", 1)[1] in log
+
+
+@pytest.mark.parametrize(("overrides", "n"), [
+    (["experiment=fig3a"], 70),                      # the sweep of the experiment's config
+    (["seed=range(3)", "agent=graph,ps_coarse"], 6),
+    (["experiment=fig3a", "seed=0,1"], 14),          # the command line narrows it
+])
+def test_sweep_progress_counts_the_jobs(overrides, n):
+    from hydra import compose, initialize_config_dir
+
+    from graphrl.app.callbacks import count_jobs
+    from graphrl.app.main import CONF_DIR
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        fixed = [o for o in overrides if "," not in o and "range(" not in o]
+        cfg = compose(config_name="train", overrides=fixed, return_hydra_config=True)
+    cfg.hydra.overrides.task = overrides  # what Hydra records from the command line
+    assert count_jobs(cfg) == n

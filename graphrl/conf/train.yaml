@@ -39,6 +39,10 @@ snapshots:            # save the graph during training (Fig. 2): at these traini
 progress: true
 
 hydra:
+  callbacks:
+    # in a multirun, one "sweep: k of N jobs done" line as each job ends
+    sweep_progress:
+      _target_: graphrl.app.callbacks.SweepProgress
   job:
     name: train
     env_set:
