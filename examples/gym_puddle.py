@@ -52,6 +52,8 @@ def main() -> None:
     parser.add_argument("--iterations", type=int, default=15)
     parser.add_argument("--population", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--oracle-grids", type=int, nargs="+", default=None,
+                        help="the oracle's grids (default: the task's own, cached)")
     args = parser.parse_args()
 
     env = gym.make(args.env)
@@ -68,7 +70,8 @@ def main() -> None:
         print(f"iteration {it + 1:2d}: best return {returns.max():8.4f}, "
               f"mean {returns.mean():9.4f}")
 
-    row = graphrl.gym.score(env, waypoint_policy(mean, v_max), seed=args.seed)
+    row = graphrl.gym.score(env, waypoint_policy(mean, v_max), seed=args.seed,
+                            resolutions=tuple(args.oracle_grids or ()) or None)
     print(f"greedy return {row['eval_return']:.4f}, goal "
           f"{'reached' if row['eval_reached_goal'] else 'NOT reached'}; oracle optimum "
           f"{row['optimal_return']:.4f}; gap {row['gap_percent']:.2f} %")

@@ -90,3 +90,18 @@ def test_score_against_the_oracle(tmp_path):
     assert row["eval_return"] == pytest.approx(best, abs=0.06)  # whole 0.05 s steps
     assert row["gap_percent"] == pytest.approx(
         100 * (row["optimal_return"] - row["eval_return"]) / abs(row["optimal_return"]))
+
+
+@pytest.mark.slow
+def test_example_agent_loop_runs_and_is_scored(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parent.parent / "examples" / "gym_puddle.py"
+    proc = subprocess.run([sys.executable, str(example), "--iterations", "3", "--population",
+                           "6", "--oracle-grids", "101", "201"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    last = proc.stdout.strip().splitlines()[-1]
+    assert last.startswith("greedy return") and "oracle optimum -1.21" in last, last

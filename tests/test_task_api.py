@@ -116,6 +116,9 @@ def test_user_module_in_own_config_dir_and_an_oracle_that_cannot(tmp_path, monke
     assert result.stderr.strip().splitlines() == [
         "error: oracle: the task provides no cost rate (Task.cost_rate), so its optimal "
         "return cannot be computed"]
+    result = CliRunner().invoke(app, ["oracle", f"hydra.searchpath=[file://{mine}]",
+                                      "task=nocost"])
+    assert result.exit_code == 2 and "provides no cost rate" in result.stderr
     assert not (tmp_path / "outputs").exists()
 
 

@@ -74,7 +74,9 @@ def precheck(config_name: str, args: list[str]) -> None:
         if config_name == "train":
             check_config(cfg)
         else:
-            build_run_task(cfg)
+            from graphrl.oracle import check_task
+
+            check_task(build_run_task(cfg))  # a task the oracle cannot solve: one line
     except ConfigError as err:
         fail(str(err))
     except Exception as err:  # Hydra/OmegaConf composition errors: one line, exit 2
