@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 from matplotlib import rc_context
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
@@ -38,7 +39,7 @@ def _label(name: str, t: float) -> str:
 
 
 # Okabe & Ito's colour-blind-safe colours (graphrl.analysis.plots.PALETTE)
-PATH, TARGETS, GOAL = "#D55E00", "#E69F00", "#009E73"
+PATH, TARGETS, GOAL, EDGE = "#D55E00", "#E69F00", "#009E73", "0.2"
 
 
 def _goal_patch(ax, goal) -> None:
@@ -70,8 +71,8 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
         pos = nodes[["x0", "x1"]].to_numpy()
         vis = edges[edges.visited]
         segs = np.stack([pos[vis.src.to_numpy()], pos[vis.dst.to_numpy()]], axis=1)
-        for a, b in segs:
-            ax.plot([a[0], b[0]], [a[1], b[1]], color="0.35", linewidth=0.25)
+        # light and thin, so a dense graph does not hide the puddles under it
+        ax.add_collection(LineCollection(segs, colors=EDGE, linewidths=0.3, alpha=0.45))
         ax.plot(pos[:, 0], pos[:, 1], ".", color="k", markersize=1.2)
         targets = d / "graph_targets.parquet"
         if targets.exists():
@@ -92,7 +93,7 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
 
     handles = [Line2D([], [], color="k", marker=".", linestyle="none", markersize=3,
                       label="graph nodes"),
-               Line2D([], [], color="0.35", linewidth=0.6, label="traversed edges"),
+               Line2D([], [], color=EDGE, linewidth=0.6, alpha=0.45, label="traversed edges"),
                Line2D([], [], color=TARGETS, marker=".", linestyle="none", markersize=3,
                       label="exploration targets (queue Q)"),
                Line2D([], [], color=PATH, linewidth=1.2, label="greedy path"),
