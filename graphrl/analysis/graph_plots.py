@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib import rc_context
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
@@ -36,8 +37,12 @@ def _label(name: str, t: float) -> str:
     return f"goal first reached (t = {t:.0f} s)" if name == "first_goal" else f"t = {t:.0f} s"
 
 
+# Okabe & Ito's colour-blind-safe colours (graphrl.analysis.plots.PALETTE)
+PATH, TARGETS, GOAL, EDGE = "#D55E00", "#E69F00", "#009E73", "0.2"
+
+
 def _goal_patch(ax, goal) -> None:
-    style = {"fill": False, "edgecolor": "tab:green", "linewidth": 1.0}
+    style = {"fill": False, "edgecolor": GOAL, "linewidth": 1.0}
     if isinstance(goal, Disk):
         ax.add_patch(Circle(goal.center, goal.radius, **style))
     elif isinstance(goal, Box):
@@ -47,7 +52,7 @@ def _goal_patch(ax, goal) -> None:
         xs = np.linspace(0, 1, 200)
         a = np.asarray(goal.a, float)
         if abs(a[1]) > 1e-12:
-            ax.plot(xs, (goal.b - a[0] * xs) / a[1], color="tab:green", linewidth=1.0)
+            ax.plot(xs, (goal.b - a[0] * xs) / a[1], color=GOAL, linewidth=1.0)
 
 
 def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
@@ -58,23 +63,23 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
     gx, gy = np.meshgrid(xs, xs)
     depth = task.cost_rate(np.column_stack([gx.ravel(), gy.ravel()])).reshape(gx.shape) - 1.0
     for k, (ax, (label, d)) in enumerate(zip(axes, panels, strict=True)):
-        ax.imshow(depth, origin="lower", extent=(0, 1, 0, 1), cmap="Blues",
-                  vmin=0, vmax=max(depth.max(), 1e-9), interpolation="bilinear")
+        image = ax.imshow(depth, origin="lower", extent=(0, 1, 0, 1), cmap="Blues",
+                          vmin=0, vmax=max(depth.max(), 1e-9), interpolation="bilinear")
         nodes = read_parquet(d / "graph_nodes.parquet").to_pandas()
         edges = read_parquet(d / "graph_edges.parquet").to_pandas()
         pos = nodes[["x0", "x1"]].to_numpy()
         vis = edges[edges.visited]
         segs = np.stack([pos[vis.src.to_numpy()], pos[vis.dst.to_numpy()]], axis=1)
-        for a, b in segs:
-            ax.plot([a[0], b[0]], [a[1], b[1]], color="0.35", linewidth=0.25)
+        # light and thin, so a dense graph does not hide the puddles under it
+        ax.add_collection(LineCollection(segs, colors=EDGE, linewidths=0.3, alpha=0.45))
         ax.plot(pos[:, 0], pos[:, 1], ".", color="k", markersize=1.2)
         targets = d / "graph_targets.parquet"
         if targets.exists():
             t = read_parquet(targets).to_pandas()
-            ax.plot(t.x0, t.x1, ".", color="tab:orange", markersize=0.8)
+            ax.plot(t.x0, t.x1, ".", color=TARGETS, markersize=0.8)
         path = read_parquet(d / "best_path.parquet").to_pandas()
-        ax.plot(path.x0, path.x1, color="red", linewidth=1.2)
-        ax.plot(*task.prior.start, "o", color="tab:green", markersize=3)
+        ax.plot(path.x0, path.x1, color=PATH, linewidth=1.2)
+        ax.plot(*task.prior.start, "o", color=GOAL, markersize=3)
         _goal_patch(ax, task.prior.goal)
         ax.set_xlim(0, 1)
         ax.set_ylim(0, 1)
@@ -82,6 +87,22 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_title(f"({chr(97 + k)}) {label}\n{len(nodes)} nodes")
+    # what every colour and marker is, in the figure itself
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="k", marker=".", linestyle="none", markersize=3,
+                      label="graph nodes"),
+               Line2D([], [], color=EDGE, linewidth=0.6, alpha=0.45, label="traversed edges"),
+               Line2D([], [], color=TARGETS, marker=".", linestyle="none", markersize=3,
+                      label="exploration targets (queue Q)"),
+               Line2D([], [], color=PATH, linewidth=1.2, label="greedy path"),
+               Line2D([], [], color=GOAL, marker="o", linestyle="none", markersize=3,
+                      label="start"),
+               Line2D([], [], color=GOAL, linewidth=1.0, label="goal boundary")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=6, frameon=False,
+               fontsize=6)
+    fig.colorbar(image, ax=list(axes), shrink=0.8, pad=0.01,
+                 label="cost rate − 1 (hidden: puddle depth × penalty)")
     if title:
         fig.suptitle(title, fontsize=8)
     return fig

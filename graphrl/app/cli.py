@@ -91,6 +91,7 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
     from hydra import compose, initialize_config_dir
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
+    from graphrl.app import config
     from graphrl.app.config import CONF_DIR  # registers the schemas
     from graphrl.params import ConfigError
 
@@ -105,6 +106,7 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
         overrides, hydra_args, search = _overrides(args)
         extra = list(hydra_args)
         if search:
+            config.IMPORT_DIRS[:] = [s.removeprefix("file://") for s in search]  # _target_
             extra.append(f"hydra.searchpath=[{','.join(search)}]")
         parser = OverridesParser.create()
         parsed = parser.parse_overrides(overrides)
@@ -149,6 +151,10 @@ def _check(config_name: str, cfg, tasks: dict):
         tasks[key] = build_run_task(cfg)
     if config_name == "train":
         check_config(cfg, tasks[key])
+    else:
+        from graphrl.oracle import check_task
+
+        check_task(tasks[key])  # a task the oracle cannot solve: one line
     return tasks[key]
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import logging
 import platform
 import shlex
 import shutil
@@ -38,6 +39,7 @@ from graphrl.analysis.results import (
 )
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
+from graphrl.app.progress import RunProgress
 from graphrl.params import ConfigError
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 from graphrl.tasks.registry import Task, build_task
@@ -88,7 +90,13 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
         fcntl.flock(f, fcntl.LOCK_EX)
         try:
             entry = cache / f"{stem}.json"
-            if entry.exists():
+            if not entry.exists():
+                # the arm's takes minutes: say what is being computed (stdout and the log)
+                logging.getLogger("graphrl.oracle").info(
+                    "oracle: the optimal return of %s by fast marching on %s grids%s, then "
+                    "cached in %s", task.name, "/".join(map(str, resolutions)),
+                    " and path refinement" if task.blocked is not None else "", cache)
+            else:
                 try:
                     read_json(entry)
                 except RunFileError as err:  # a broken cache entry is computed again
@@ -148,7 +156,9 @@ def check_config(cfg: DictConfig, task: Task | None = None) -> None:
     seed = cfg.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError("seed", f"={seed!r} is out of range: must be an integer >= 0")
-    _check_goal_in_box(task if task is not None else build_run_task(cfg))
+    task = task if task is not None else build_run_task(cfg)
+    _check_goal_in_box(task)
+    oracle_lib.check_task(task)
     config.agent_params(cfg)
     config.budget(cfg)
     config.oracle_config(cfg)
@@ -218,37 +228,6 @@ class TrainSummary:
         return float(gap_percent_of(self.final_return, self.optimal_return))
 
 
-class _ProgressBar:
-    """Episode, training time and the latest greedy return, as a rich progress bar."""
-
-    def __init__(self, enabled: bool, total: float, label: str) -> None:
-        self.enabled = enabled
-        if not enabled:
-            return
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-        self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
-                                 TextColumn("{task.fields[status]}"), TimeElapsedColumn(),
-                                 transient=False)
-        self.task = self.progress.add_task(label, total=total, status="")
-        self.last_return = float("nan")
-        self.progress.start()
-
-    def update(self, agent, row: dict | None = None) -> None:
-        if not self.enabled:
-            return
-        if row is not None:
-            self.last_return = row["eval_return"]
-        self.progress.update(self.task, completed=agent.training_time,
-                             status=f"episode {agent.episode}  training time "
-                                    f"{agent.training_time:7.1f}s  return {self.last_return:8.4f}")
-
-    def close(self) -> None:
-        if self.enabled:
-            self.progress.stop()
-            self.enabled = False
-
-
 def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     """One training run; writes metrics, the agent's tables, the best path and run.json."""
     out = Path(output_dir)
@@ -280,8 +259,12 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     variant = config.variant_params(cfg).name
     # one curve per agent preset and variant: "graph", "graph+noise", ...
     label = params.name if variant == "none" else f"{params.name}+{variant}"
-    bar = _ProgressBar(bool(cfg.progress) and sys.stderr.isatty(), budget.max_training_time,
-                       f"{task.name}/{label} seed {seed}")
+    # a bar in a terminal; plain lines to stdout and train.log otherwise, and in a multirun
+    # (whose workers' bars would overwrite each other)
+    multirun = HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
+    bar = RunProgress(bool(cfg.progress), budget.max_training_time, budget.max_episodes,
+                      f"{task.name}/{label} seed {seed}",
+                      bar=sys.stderr.isatty() and not multirun)
     wall0 = time.perf_counter()
     rows: list[dict] = []  # the evaluations so far, kept if the run is interrupted
 
@@ -340,7 +323,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
             f"{budget.max_training_time:g} s; {len(rows)} evaluations written "
             "(metrics.parquet; run.json status: interrupted)") from None
     finally:
-        bar.close()
+        bar.close(agent)
     wall = time.perf_counter() - wall0
 
     tables = agent.tables()  # keyed by file stem: graph_nodes, ps_model, td_weights, ...
@@ -418,6 +401,7 @@ def load_run(run_dir: Path, unfinished_ok: bool = False) -> tuple[DictConfig, di
     else:
         raise RunFileError(f"{cfg_path}: missing (and {meta_path} holds no config)")
     cfg = _upgrade(cfg)
+    config.import_dirs_of_run(run_dir)  # where a task class (`_target_`) was found
     for stem in agent_kind(config.agent_params(cfg)).tables:
         if not (run_dir / f"{stem}.parquet").exists():
             raise ConfigError(f"run directory {str(run_dir)!r} is not a finished graphrl run "

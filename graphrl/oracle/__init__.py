@@ -77,7 +77,7 @@ def replay_polyline(task: Task, w: np.ndarray, rng: np.random.Generator) -> floa
     reward = 0.0
     for a, b in zip(w[:-1], w[1:], strict=True):
         length = float(np.linalg.norm(b - a))
-        if length == 0.0:
+        if length == 0.0:  # a repeated waypoint: nothing to drive
             continue
         # the oracle may drive the hidden world directly: full speed along the segment
         reward += world.hold((b - a) * (prior.v_max / length), length / prior.v_max)
@@ -86,7 +86,19 @@ def replay_polyline(task: Task, w: np.ndarray, rng: np.random.Generator) -> floa
     return reward if bool(prior.in_goal(world.state)) else float("-inf")
 
 
+def check_task(task: Task) -> None:
+    """Refuse, in one line, a task the oracle cannot solve: one that provides no cost
+    rate (a task class may leave it out), or has more than 3 dimensions (no grid fits)."""
+    if task.cost_rate is None:
+        raise ConfigError("oracle: the task provides no cost rate (Task.cost_rate), so its "
+                          "optimal return cannot be computed")
+    if not 1 <= task.prior.dim <= 3:
+        raise ConfigError(f"oracle: the task has {task.prior.dim} dimensions; the "
+                          "fast-marching oracle solves 1-D to 3-D tasks only")
+
+
 def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
+    check_task(task)
     prior = task.prior
     finest: dict[str, Any] = {}
     try:
