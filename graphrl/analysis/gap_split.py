@@ -20,10 +20,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 
 from graphrl.analysis.results import gap_percent_of
 from graphrl.oracle import COLLISION_RESOLUTION, refine_polyline, replay_polyline
 from graphrl.tasks.registry import Task
+
+# the table `graphrl gaps` writes (explicit: pandas 3 would infer its own string type)
+GAP_SCHEMA = pa.schema([("run_dir", pa.string()), ("task", pa.string()), ("agent", pa.string()),
+                        ("seed", pa.int64()), ("final_return", pa.float64()),
+                        ("corridor_return", pa.float64()), ("optimal_return", pa.float64()),
+                        ("gap_percent", pa.float64()), ("placement_percent", pa.float64()),
+                        ("route_percent", pa.float64())])
 
 
 @dataclass(frozen=True)
@@ -61,3 +69,44 @@ def split_gap(task: Task, path: np.ndarray, agent_return: float,
               optimal_return: float) -> tuple[GapSplit, np.ndarray]:
     corridor, corridor_return = corridor_optimum(task, path)
     return GapSplit(agent_return, corridor_return, optimal_return), corridor
+
+
+def gap_split_figure(panels: list[tuple[str, object, np.ndarray, np.ndarray, GapSplit]]):
+    """One panel per run: the hidden cost map, the run's greedy path, and that path
+    optimised within its route (what better placed nodes would give)."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    from graphrl.analysis.graph_plots import GOAL, PATH, _goal_patch
+
+    corridor_colour = "#0072B2"
+    fig = Figure(figsize=(2.8 * len(panels), 3.0), layout="constrained")
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    xs = np.linspace(0, 1, 300)
+    gx, gy = np.meshgrid(xs, xs)
+    for ax, (label, task, path, corridor, split) in zip(axes, panels, strict=True):
+        depth = task.cost_rate(np.column_stack([gx.ravel(), gy.ravel()])).reshape(gx.shape)
+        ax.imshow(depth - 1.0, origin="lower", extent=(0, 1, 0, 1), cmap="Blues", vmin=0,
+                  interpolation="bilinear")
+        ax.plot(path[:, 0], path[:, 1], color=PATH, linewidth=1.2)
+        ax.plot(corridor[:, 0], corridor[:, 1], color=corridor_colour, linewidth=1.0,
+                linestyle="--")
+        ax.plot(*task.prior.start, "o", color=GOAL, markersize=3)
+        _goal_patch(ax, task.prior.goal)
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"{label}\ngap {split.gap_percent:.2f} %: placement "
+                     f"{split.placement_percent:.2f}, route {split.route_percent:.2f}",
+                     fontsize=7)
+    handles = [Line2D([], [], color=PATH, linewidth=1.2, label="the run's greedy path"),
+               Line2D([], [], color=corridor_colour, linestyle="--", linewidth=1.0,
+                      label="the same route, optimised (replayed in the world)"),
+               Line2D([], [], color=GOAL, marker="o", linestyle="none", markersize=3,
+                      label="start"),
+               Line2D([], [], color=GOAL, linewidth=1.0, label="goal boundary")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, frameon=False,
+               fontsize=6)
+    return fig

@@ -535,6 +535,86 @@ def placement(
 
 
 @app.command()
+def gaps(
+    paths: Annotated[list[Path], typer.Argument(help="Run or sweep directories.")],
+    out: Annotated[Path, typer.Option(help="Directory for the table and figure.")] = Path(
+        "outputs/figures"),
+    name: Annotated[str, typer.Option(help="File name stem.")] = "gap_split",
+    panels: Annotated[int, typer.Option(help="Runs drawn in the figure (the first ones).")] = 2,
+) -> None:
+    """Where the last percent goes: each run's gap to the optimum split into node placement
+    (removed by optimising its path within the same route) and route (what is left)."""
+    import pandas as pd
+    import pyarrow as pa
+
+    from graphrl.analysis import gap_split as gs
+    from graphrl.analysis.gap_split import GAP_SCHEMA
+    from graphrl.analysis.plots import save_figure
+    from graphrl.analysis.results import read_json, read_parquet, write_table, write_text
+    from graphrl.app.main import build_run_task, load_run
+    from graphrl.params import ConfigError
+
+    runs = sorted({f.parent for p in paths for f in Path(p).rglob("best_path.parquet")
+                   if (f.parent / "run.json").exists() and f.parent.name != "first_goal"
+                   and "snapshots" not in f.parent.parts})
+    if not runs:
+        fail(f"no finished runs under: {', '.join(map(str, paths))}")
+    rows, drawn, tasks = [], [], {}
+    for run in runs:
+        try:
+            cfg, meta = load_run(run)
+            info = read_json(run / "run.json")
+            table = read_parquet(run / "best_path.parquet").to_pandas()
+        except ConfigError as err:
+            fail(str(err))
+        if not info.get("reached_goal"):
+            typer.echo(f"warning: skipping {run}: its greedy path does not reach the goal",
+                       err=True)
+            continue
+        if meta["task"] not in tasks:
+            tasks[meta["task"]] = build_run_task(cfg, label=meta["task"])
+        task = tasks[meta["task"]]
+        path = table[[c for c in table.columns if c.startswith("x")]].to_numpy()
+        split, corridor = gs.split_gap(task, path, float(info["final_return"]),
+                                       float(info["oracle"]["optimal_return"]))
+        rows.append({"run_dir": str(run), "task": meta["task"], "agent": meta["agent"],
+                     "seed": int(meta["seed"]), "final_return": split.agent_return,
+                     "corridor_return": split.corridor_return,
+                     "optimal_return": split.optimal_return, "gap_percent": split.gap_percent,
+                     "placement_percent": split.placement_percent,
+                     "route_percent": split.route_percent})
+        if len(drawn) < panels and task.prior.dim == 2:
+            drawn.append((f"{meta['task']}/{meta['agent']} seed {meta['seed']}", task, path,
+                          corridor, split))
+    if not rows:
+        fail("no run whose greedy path reaches the goal")
+    df = pd.DataFrame(rows)
+    lines = ["| task | agent | seed | final return | gap % | placement % | route % |",
+             "|---|---|---|---|---|---|---|"]
+    lines += [f"| {r.task} | {r.agent} | {r.seed} | {r.final_return:.4f} | "
+              f"{r.gap_percent:.2f} | {r.placement_percent:.2f} | {r.route_percent:.2f} |"
+              for r in df.itertuples()]
+    for (task, agent), g in df.groupby(["task", "agent"]):
+        lines.append(f"| **{task}** | **{agent}** | median of {len(g)} | | "
+                     f"{g.gap_percent.median():.2f} | {g.placement_percent.median():.2f} | "
+                     f"{g.route_percent.median():.2f} |")
+    markdown = "\n".join(lines)
+    out.mkdir(parents=True, exist_ok=True)
+    write_text(markdown + "\n", out / f"{name}_summary.md")
+    write_table(pa.Table.from_pandas(df, schema=GAP_SCHEMA, preserve_index=False),
+                out / f"{name}.parquet")
+    written = []
+    if drawn:
+        fig = gs.gap_split_figure(drawn)
+        for ext in ("png", "pdf"):
+            save_figure(fig, out / f"{name}.{ext}")
+            written.append(f"{name}.{ext}")
+    typer.echo(markdown)
+    typer.echo(f"\nwrote {out / name}_summary.md, .parquet" +
+               "".join(f", {w}" for w in written))
+
+
+@app.command()
 def report(
     figures: Annotated[Path, typer.Argument(help="A directory `graphrl plot` wrote into.")] = Path(
         "outputs/figures"),
