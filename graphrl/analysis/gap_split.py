@@ -77,7 +77,7 @@ def gap_split_figure(panels: list[tuple[str, object, np.ndarray, np.ndarray, Gap
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
-    from graphrl.analysis.graph_plots import GOAL, PATH, _goal_patch
+    from graphrl.analysis.graph_plots import GOAL, PATH, start_goal_frame
 
     corridor_colour = "#0072B2"
     fig = Figure(figsize=(2.8 * len(panels), 3.0), layout="constrained")
@@ -91,13 +91,7 @@ def gap_split_figure(panels: list[tuple[str, object, np.ndarray, np.ndarray, Gap
         ax.plot(path[:, 0], path[:, 1], color=PATH, linewidth=1.2)
         ax.plot(corridor[:, 0], corridor[:, 1], color=corridor_colour, linewidth=1.0,
                 linestyle="--")
-        ax.plot(*task.prior.start, "o", color=GOAL, markersize=3)
-        _goal_patch(ax, task.prior.goal)
-        ax.set_xlim(0, 1)
-        ax.set_ylim(0, 1)
-        ax.set_aspect("equal")
-        ax.set_xticks([])
-        ax.set_yticks([])
+        start_goal_frame(ax, task)
         ax.set_title(f"{label}\ngap {split.gap_percent:.2f} %: placement "
                      f"{split.placement_percent:.2f}, route {split.route_percent:.2f}",
                      fontsize=7)

@@ -55,6 +55,17 @@ def _goal_patch(ax, goal) -> None:
             ax.plot(xs, (goal.b - a[0] * xs) / a[1], color=GOAL, linewidth=1.0)
 
 
+def start_goal_frame(ax, task) -> None:
+    """The start, the goal's boundary, and the unit box as the panel's frame."""
+    ax.plot(*task.prior.start, "o", color=GOAL, markersize=3)
+    _goal_patch(ax, task.prior.goal)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
 def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
     panels = snapshot_dirs(run_dir)
     fig = Figure(figsize=(2.4 * len(panels), 2.6), layout="constrained")
@@ -79,13 +90,7 @@ def graph_figure(task, run_dir: Path, title: str | None = None) -> Figure:
             ax.plot(t.x0, t.x1, ".", color=TARGETS, markersize=0.8)
         path = read_parquet(d / "best_path.parquet").to_pandas()
         ax.plot(path.x0, path.x1, color=PATH, linewidth=1.2)
-        ax.plot(*task.prior.start, "o", color=GOAL, markersize=3)
-        _goal_patch(ax, task.prior.goal)
-        ax.set_xlim(0, 1)
-        ax.set_ylim(0, 1)
-        ax.set_aspect("equal")
-        ax.set_xticks([])
-        ax.set_yticks([])
+        start_goal_frame(ax, task)
         ax.set_title(f"({chr(97 + k)}) {label}\n{len(nodes)} nodes")
     # what every colour and marker is, in the figure itself
     from matplotlib.lines import Line2D
