@@ -145,3 +145,16 @@ def test_multirun_sweep_end_to_end(tmp_path):
     assert seeds == {0, 1}
     table = graphrl("summary", str(sweep), cwd=tmp_path)
     assert table.returncode == 0 and "median of 2" in table.stdout
+
+
+def test_version_and_help_without_schemas(tmp_path):
+    from importlib.metadata import version
+
+    out = graphrl("--version", cwd=tmp_path)
+    assert out.returncode == 0 and out.stdout.strip() == f"graphrl {version('graphrl')}"
+    helped = graphrl("train", "--help", cwd=tmp_path)
+    assert helped.returncode == 0
+    groups = {line.split(": ")[0]: line.split(": ")[1].split(", ")
+              for line in helped.stdout.splitlines() if line.startswith(("agent: ", "task: "))}
+    assert "graph_paper" in groups["agent"] and "puddle_maze" in groups["task"]
+    assert "_schema" not in helped.stdout  # typed schemas, not choices

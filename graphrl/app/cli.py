@@ -18,6 +18,21 @@ import typer
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Continuous-time RL with adaptive state graphs (Neumann et al. 2007).")
 
+
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import version
+
+        typer.echo(f"graphrl {version('graphrl')}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: Annotated[bool, typer.Option(
+        "--version", callback=_version, is_eager=True,
+        help="Print graphrl's version and exit.")] = False) -> None:
+    """Continuous-time RL with adaptive state graphs (Neumann et al. 2007)."""
+
 PASS_THROUGH = {"allow_extra_args": True, "ignore_unknown_options": True,
                 "help_option_names": []}
 # Hydra flags that take a value: skip the value when collecting overrides to pre-check
@@ -298,6 +313,22 @@ def _sweep_sigterm():
         signal.signal(signal.SIGTERM, old)
 
 
+def _help_without_schemas(entry) -> None:
+    """Hydra's --help, without the `*_schema` entries: those are the typed schemas the
+    presets extend (graphrl/app/config.py), not choices of their own."""
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf), contextlib.suppress(SystemExit):
+        entry()
+    for line in buf.getvalue().splitlines():
+        group, sep, options = line.partition(": ")
+        if sep and "_schema" in options:
+            kept = [o for o in options.split(", ") if not o.endswith("_schema")]
+            line = f"{group}: {', '.join(kept)}"
+        typer.echo(line)
+
+
 def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
     from graphrl.app.main import interrupts
 
@@ -307,6 +338,9 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
     full_error = os.environ.get("HYDRA_FULL_ERROR")
     if sweep:
         os.environ["HYDRA_FULL_ERROR"] = "1"
+    if any(a in ("--help", "-h") for a in args):
+        _help_without_schemas(entry)
+        return
     try:
         # SIGTERM as Ctrl-C: a run writes what it has; a sweep passes it on to its jobs
         with interrupts(), (_sweep_sigterm() if sweep else contextlib.nullcontext()):
@@ -427,7 +461,8 @@ def _collect(paths: list[Path], include_unfinished: bool):
 def summary(paths: Annotated[list[Path], typer.Argument(
         help="Run or sweep directories.")],
         include_unfinished: Annotated[bool, INCLUDE_UNFINISHED] = False) -> None:
-    """Table of finished runs: final return, gap to the optimum, times to 5 % / 2 %, nodes."""
+    """Table of finished runs: final return, gap to the optimum, times to the goal, to 5 %
+    and to 2 %, nodes and wall time; then the median per task and agent."""
     from graphrl.analysis.summary import seed_table
 
     runs = _collect(paths, include_unfinished)
