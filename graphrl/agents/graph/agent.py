@@ -70,7 +70,7 @@ class GraphAgent:
                                         self.scorer, params.neighbour_radius, params.beta,
                                         params.goal_ends_exploration, params.link_came_from)
         self.shortcuts = (ShortcutCandidates(prior, rng, self.graph, self.planners,
-                                             params.shortcut_candidates)
+                                             params.shortcut_candidates, params.shortcut_span)
                           if params.shortcut_candidates > 0 else None)
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)

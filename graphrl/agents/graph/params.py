@@ -22,6 +22,7 @@ class GraphAgentParams:
     dead_end_radius: float    # addition: a move blocked at once also blocks it from nodes this near
     dead_end_angle: float     # ... and every direction within this angle (degrees)
     shortcut_candidates: int  # addition: extra candidates per best-path node, on its chord
+    shortcut_span: int        # ... the chord skips up to this many nodes (2: the next one)
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     goal_variance: bool       # addition: var_σ of a candidate in the goal from goal nodes only
@@ -38,3 +39,4 @@ class GraphAgentParams:
         positive(self, "dead_end_radius", allow_zero=True)
         in_range(self, "dead_end_angle", 0.0, 90.0, hi_open=True)
         at_least(self, "shortcut_candidates", 0)
+        at_least(self, "shortcut_span", 2)

@@ -47,3 +47,6 @@ rescore_targets: false
 # random steps alone left the median final gap on puddle at 2.15 %; 1 brought it to
 # 1.57 % over 10 seeds (README, Results). 0: only the paper's random steps.
 shortcut_candidates: 1
+# The chord runs from p_i to p_{i+k}, k drawn from 2..shortcut_span (2: always p_{i+2}, no
+# draw): a bulge over several nodes is straightened only by a chord that skips them all.
+shortcut_span: 2

@@ -32,9 +32,10 @@ def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
 
 class ShortcutCandidates:
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
-                 planners: GraphPlanners, n: int) -> None:
+                 planners: GraphPlanners, n: int, span: int) -> None:
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
         self.n = n          # candidates per visit of a best-path node
+        self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.proposed = 0   # candidates proposed so far
 
     def candidates(self, x: int) -> np.ndarray:
@@ -52,7 +53,9 @@ class ShortcutCandidates:
         pos = self.graph.positions
         a, m = pos[path[i]], pos[path[i + 1]]
         if i + 2 < len(path):
-            b = pos[path[i + 2]]
+            # span 2 draws nothing, so its candidates are the same as before the switch
+            k = 2 if self.span == 2 else int(self.rng.integers(2, self.span + 1))
+            b = pos[path[min(i + k, len(path) - 1)]]
         elif self.prior.goal_known:
             b = self.prior.goal.nearest_point(a)
         else:
