@@ -34,10 +34,19 @@ def test_agents_import_no_hidden_task_module():
     # puddle, arm, registry, oracle, training, app, analysis: each would reach the world
     assert loaded == allowed, f"agents load {sorted(loaded - allowed)}"
     assert "graphrl.agents.graph.agent" in loaded and "graphrl.agents.baselines.ps" in loaded
+    # the known-map planners (given the hidden world) are no agent's to import
+    assert not {m for m in loaded if m.startswith("graphrl.planners_known_map")}
+
+
+def test_planner_presets_need_no_ompl_to_compose():
+    # the parameters (the config schema) import neither ompl nor the hidden world
+    loaded = fresh_imports("graphrl.planners_known_map")
+    assert "ompl" not in loaded and "graphrl.tasks.registry" not in loaded
 
 
 @pytest.mark.parametrize("module", ["graphrl.agents", "graphrl.tasks.registry",
-                                    "graphrl.training", "graphrl.oracle", "graphrl.analysis.plots"])
+                                    "graphrl.training", "graphrl.oracle", "graphrl.analysis.plots",
+                                    "graphrl.planners_known_map"])
 def test_library_knows_nothing_of_hydra(module):
     loaded = fresh_imports(module)
     assert not {m for m in loaded if m.split(".")[0] in ("hydra", "omegaconf")}

@@ -20,6 +20,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 
 from graphrl.agents import AGENTS
 from graphrl.params import ConfigError, build
+from graphrl.planners_known_map import PLANNERS
 from graphrl.tasks.base import ControllerParams, VariantParams
 from graphrl.tasks.registry import TASKS
 from graphrl.training import Budget
@@ -109,6 +110,8 @@ def register() -> None:
         cs.store(group="task", name=f"{kind}_schema", node=_schema(spec.params))
     for kind, spec in AGENTS.items():
         cs.store(group="agent", name=f"{kind}_schema", node=_schema(spec.params))
+    for kind, params in PLANNERS.items():  # known-map planners: selected like an agent
+        cs.store(group="agent", name=f"{kind}_schema", node=_schema(params))
     cs.store(group="controller", name="controller_schema", node=_schema(ControllerParams))
 
 
@@ -133,7 +136,14 @@ def task_params(cfg: DictConfig) -> Any:
 
 def agent_params(cfg: DictConfig) -> Any:
     agent = plain(cfg.agent)
-    return build(_kind_of(agent, AGENTS, "agent"), agent, "agent")
+    # the learning agents, and the known-map planners (graphrl.planners_known_map)
+    kinds = {**AGENTS, **{k: _Planner(v) for k, v in PLANNERS.items()}}
+    return build(_kind_of(agent, kinds, "agent"), agent, "agent")
+
+
+@dataclass(frozen=True)
+class _Planner:
+    params: type
 
 
 def controller_params(cfg: DictConfig) -> ControllerParams:

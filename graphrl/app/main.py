@@ -39,6 +39,7 @@ from graphrl.analysis.results import (
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.params import ConfigError
+from graphrl.planners_known_map import is_planner, require_ompl
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 from graphrl.tasks.registry import Task, build_task
 from graphrl.training import Rollout, rollout, train
@@ -149,7 +150,9 @@ def check_config(cfg: DictConfig, task: Task | None = None) -> None:
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError("seed", f"={seed!r} is out of range: must be an integer >= 0")
     _check_goal_in_box(task if task is not None else build_run_task(cfg))
-    config.agent_params(cfg)
+    params = config.agent_params(cfg)
+    if is_planner(params):  # a known-map planner needs the optional package ompl
+        require_ompl(params.name)
     config.budget(cfg)
     config.oracle_config(cfg)
     config.snapshot_config(cfg)
@@ -261,6 +264,9 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     if (out / "snapshots").is_dir():
         shutil.rmtree(out / "snapshots")
     params = config.agent_params(cfg)
+    if is_planner(params):  # a known-map planner, not a learner: graphrl/app/known_map.py
+        from graphrl.app.known_map import run_planner
+        return run_planner(cfg, out, task, params)
     seed = int(cfg.seed)
     agent_rng, run_rng = np.random.default_rng(seed).spawn(2)
     agent = make_agent(params, task.prior, agent_rng)

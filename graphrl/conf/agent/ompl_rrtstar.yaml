@@ -1,0 +1,15 @@
+# OMPL's RRT* given the hidden world (cost rate and obstacles): a KNOWN-MAP PLANNER, NOT A
+# LEARNER, the reference of what planning with the map buys (issue 14). Needs the optional
+# package ompl (pip install 'graphrl[ompl]'). Its x-axis is planning wall time: the best
+# path after each of `planning_times` is replayed in the true world by the same evaluation
+# as every agent's greedy policy (graphrl/planners_known_map/).
+defaults:
+  - ompl_schema
+
+name: ompl_rrtstar
+planner: rrtstar
+# cumulative seconds of planning (wall time on this machine): the issue's 1, 10 and 60 s
+planning_times: [1, 10, 60]
+# cost-rate samples along a motion every 0.002 x the box's longest side (0.002 on the
+# puddle worlds; 0.0126 rad on the arm, whose stability cost varies over tenths of a rad)
+cost_resolution: 0.002

@@ -1,0 +1,75 @@
+"""Known-map planners (OMPL's RRT* and BIT*, issue 14): separate from the learning agents,
+optional, and evaluated by the replay every agent's greedy policy gets."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from graphrl.params import ConfigError
+from graphrl.planners_known_map import KNOWN_MAP, OMPLPlannerParams
+
+
+def test_planner_params_are_checked():
+    with pytest.raises(ConfigError, match="planner"):
+        OMPLPlannerParams(name="x", planner="prm", planning_times=[1.0], cost_resolution=0.002)
+    with pytest.raises(ConfigError, match="planning_times"):
+        OMPLPlannerParams(name="x", planner="rrtstar", planning_times=[2.0, 1.0],
+                          cost_resolution=0.002)
+
+
+def test_presets_compose_without_ompl(compose_cfg):
+    from graphrl.app import config
+    for name in ("ompl_rrtstar", "ompl_bitstar"):
+        params = config.agent_params(compose_cfg(f"agent={name}"))
+        assert isinstance(params, OMPLPlannerParams) and params.planning_times == [1, 10, 60]
+
+
+MISSING_OMPL = """
+import sys
+sys.modules['ompl'] = None  # as if the optional package were not installed
+sys.argv = ['graphrl', 'train', 'agent=ompl_rrtstar', 'progress=false',
+            'hydra.run.dir={out}']
+from graphrl.app.cli import app
+app()
+"""
+
+
+def test_without_ompl_one_error_line(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-c", MISSING_OMPL.format(out=out)],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: agent=ompl_rrtstar"), proc.stderr
+    assert "graphrl[ompl]" in lines[0] and "Traceback" not in proc.stderr
+    assert not (out / "run.json").exists()
+
+
+def test_rrtstar_on_puddle_reaches_the_goal_no_better_than_the_optimum(compose_cfg, tmp_path):
+    pytest.importorskip("ompl")
+    from graphrl.app.main import run_train
+
+    cfg = compose_cfg("agent=ompl_rrtstar", "agent.planning_times=[0.5,1.5]")
+    s = run_train(cfg, tmp_path / "run")
+    metrics = pq.read_table(tmp_path / "run" / "metrics.parquet").to_pandas()
+    assert len(metrics) == 2 and metrics["eval_reached_goal"].all()
+    assert metrics["agent"].iloc[0] == f"ompl_rrtstar ({KNOWN_MAP})"
+    # the x-axis: cumulative planning wall time, at least each budget
+    assert np.all(metrics["training_time"].to_numpy() >= [0.5, 1.5])
+    # replayed in the true world: achievable, so never better than the optimum (the coarse
+    # test oracle on a 201² grid is within 0.5 % of the converged one)
+    opt = float(metrics["optimal_return"].iloc[0])
+    assert s.reached_goal and s.final_return <= opt + 0.005 * abs(opt)
+    assert metrics["eval_return"].iloc[1] >= metrics["eval_return"].iloc[0] - 1e-9
+    # the planner's own estimate and the replay agree (same integral, same path)
+    path = pq.read_table(tmp_path / "run" / "known_map_path.parquet").to_pandas()
+    last = path[path["budget"] == 1]
+    assert np.isclose(-last["planner_cost"].iloc[0], s.final_return, rtol=1e-3)
+    meta = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert meta["status"] == "completed" and meta["known_map"] is True
