@@ -18,6 +18,7 @@ from graphrl.analysis.summary import (
     bootstrap_median_ci,
     gap_percent_of,
 )
+from graphrl.planners_known_map import KNOWN_MAP
 
 STATISTICS = {"mean": bootstrap_mean_ci, "median": bootstrap_median_ci}
 END_SLACK = 0.01  # runs ending within this fraction of a group's longest run count as full
@@ -191,6 +192,11 @@ def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
 def write_figures(runs: pd.DataFrame, out: Path, name: str,
                   title: str | None = None, statistic: str = "mean") -> list[Path]:
     """<name>.png/.pdf (return) and <name>_gap.png/.pdf (log gap) in out."""
+    planners = runs.agent.astype(str).str.contains(KNOWN_MAP, regex=False)
+    if planners.any() and not planners.all():
+        # a known-map planner's x-axis is planning time, not training time: its curve is
+        # `graphrl known-map`'s figure; its row stays in the summary table
+        runs = runs[~planners]
     curves = agent_curves(runs, statistic)
     written = []
     with rc_context(STYLE):

@@ -11,6 +11,7 @@ import pandas as pd
 import pyarrow as pa
 
 from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, gap_percent_of
+from graphrl.planners_known_map import KNOWN_MAP
 
 # "time to within x % of the optimum" is reported for these gaps
 GAP_THRESHOLDS = (10.0, 5.0, 2.0)
@@ -238,4 +239,10 @@ def summary_markdown(summary: pd.DataFrame) -> str:
               "policy; times: first evaluation reaching the goal / within the gap, median "
               "over the seeds that got there (k/n); "
               "nodes at the end and wall time: medians."]
+    if summary.agent.astype(str).str.contains(KNOWN_MAP, regex=False).any():
+        lines += ["", f"Rows marked ({KNOWN_MAP}): OMPL's planners given the hidden world "
+                  "(cost rate and obstacles), not learning agents. Their final return is "
+                  "their path after the last planning budget, replayed in the true world by "
+                  "the same evaluation; their times are planning wall time, not training "
+                  "time; their nodes are the planner's tree."]
     return "\n".join(lines)

@@ -484,6 +484,35 @@ def plot(
                + ", ".join(f.name for f in figures))
 
 
+@app.command(name="known-map")
+def known_map(
+    paths: Annotated[list[Path], typer.Argument(
+        help="Known-map planner runs (experiment=known_map) and the learning runs to "
+             "compare with (e.g. outputs/experiments/fig3a).")],
+    out: Annotated[Path, typer.Option(help="Directory for the figure and table.")] = Path(
+        "outputs/figures"),
+    name: Annotated[str, typer.Option(help="File name stem.")] = "known_map",
+    title: Annotated[str | None, typer.Option(help="Figure title (default: none).")] = None,
+) -> None:
+    """Known-map planners (not learners): return against planning time, with the optimum
+    and the graph agent's final return as lines, and their table."""
+    from graphrl.analysis.known_map_plots import (
+        has_planner_runs,
+        known_map_markdown,
+        write_known_map,
+    )
+    from graphrl.analysis.results import write_text
+
+    runs = _collect(paths, include_unfinished=False)
+    if not has_planner_runs(runs):
+        fail(f"no known-map planner runs (agent=ompl_*) under: {', '.join(map(str, paths))}")
+    figures = write_known_map(runs, out, name, title)
+    markdown = known_map_markdown(runs)
+    write_text(markdown + "\n", out / f"{name}_summary.md")  # `graphrl report` collects it
+    typer.echo(markdown)
+    typer.echo(f"\nwrote {out / name}_summary.md, " + ", ".join(f.name for f in figures))
+
+
 @app.command()
 def placement(
     paths: Annotated[list[Path], typer.Argument(help="Run or sweep directories.")],

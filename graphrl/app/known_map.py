@@ -39,10 +39,9 @@ from graphrl.app import config
 from graphrl.app.config import plain
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import OMPLPlannerParams, label, require_ompl
+from graphrl.planners_known_map.policy import PATH_TABLE, WaypointPolicy
 from graphrl.tasks.registry import Task
 from graphrl.training import rollout
-
-PATH_TABLE = "known_map_path"
 
 
 def path_table(paths) -> pa.Table:
@@ -67,22 +66,11 @@ def path_table(paths) -> pa.Table:
     return pa.table(cols)
 
 
-def waypoints_from_table(table: pa.Table, budget: int | None = None) -> np.ndarray:
-    """The waypoints of one budget (the last by default) of a `known_map_path` table."""
-    t = table.to_pydict()
-    if not t["budget"]:
-        return np.zeros((0, 0))
-    b = max(t["budget"]) if budget is None else budget
-    keep = [i for i, v in enumerate(t["budget"]) if v == b]
-    dims = sorted(k for k in t if k.startswith("x"))
-    return np.array([[t[k][i] for k in dims] for i in keep], dtype=float)
-
-
 def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParams):
     from graphrl.app.main import TrainSummary, optimal_return, oracle_warning
 
     require_ompl(params.name)
-    from graphrl.planners_known_map.ompl_planner import OMPLPlanner, WaypointPolicy
+    from graphrl.planners_known_map.ompl_planner import OMPLPlanner
 
     seed = int(cfg.seed)
     oracle = optimal_return(cfg, task)

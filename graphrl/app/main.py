@@ -40,6 +40,8 @@ from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import is_planner, require_ompl
+from graphrl.planners_known_map.policy import PATH_TABLE
+from graphrl.planners_known_map.policy import policy_from_tables as planned_policy
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 from graphrl.tasks.registry import Task, build_task
 from graphrl.training import Rollout, rollout, train
@@ -424,7 +426,9 @@ def load_run(run_dir: Path, unfinished_ok: bool = False) -> tuple[DictConfig, di
     else:
         raise RunFileError(f"{cfg_path}: missing (and {meta_path} holds no config)")
     cfg = _upgrade(cfg)
-    for stem in agent_kind(config.agent_params(cfg)).tables:
+    params = config.agent_params(cfg)
+    stems = (PATH_TABLE,) if is_planner(params) else agent_kind(params).tables
+    for stem in stems:
         if not (run_dir / f"{stem}.parquet").exists():
             raise ConfigError(f"run directory {str(run_dir)!r} is not a finished graphrl run "
                               f"(missing {stem}.parquet)")
@@ -438,7 +442,9 @@ def evaluate_run(run_dir: Path) -> tuple[Rollout, dict]:
     tables = {p.stem: read_parquet(p) for p in sorted(Path(run_dir).glob("*.parquet"))
               if p.stem not in RUN_FILES}
     try:
-        policy = make_policy(config.agent_params(cfg), tables, task.prior)
+        params = config.agent_params(cfg)
+        policy = (planned_policy(tables, task.prior) if is_planner(params)
+                  else make_policy(params, tables, task.prior))
     except (KeyError, ValueError, TypeError, IndexError) as err:
         if isinstance(err, ConfigError):
             raise

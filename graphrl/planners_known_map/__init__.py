@@ -17,7 +17,7 @@ from __future__ import annotations
 import importlib.util
 from dataclasses import dataclass
 
-from graphrl.params import ConfigError, one_of, positive
+from graphrl.params import ConfigError, one_of
 
 # what every table and figure says next to a planner's name
 KNOWN_MAP = "known-map planner, not a learner"
@@ -33,14 +33,10 @@ class OMPLPlannerParams:
     # cumulative seconds of planning wall time after which the best path so far is taken,
     # replayed in the true world and recorded (one metrics row each): the planner's x-axis
     planning_times: list[float]
-    # spacing of the cost-rate samples along a motion, as a fraction of the box's longest
-    # side (the trapezoid rule of the objective's motion cost)
-    cost_resolution: float
     kind: str = "ompl"
 
     def __post_init__(self) -> None:
         one_of(self, "planner", PLANNER_NAMES)
-        positive(self, "cost_resolution")
         times = [float(t) for t in self.planning_times]
         rising = all(b > a for a, b in zip(times[:-1], times[1:], strict=True))
         if not times or min(times) <= 0 or not rising:

@@ -1,14 +1,14 @@
 """OMPL's RRT* and BIT* on a task's hidden world: a known-map planner, NOT a learner.
 
-The planner is given what the oracle is given (`Task.cost_rate`, `Task.blocked`, the box,
-the start and the goal test) and optimises the task's own return: the cost of a straight
-motion a -> b is ∫ c(x) dt at full speed v_max (trapezoid rule on samples at most
-`cost_resolution` x the box's longest side apart), so a path's cost is minus its return.
-The motion cost heuristic (BIT*) is |b - a| / v_max, admissible because c >= 1.
-
-Collisions (the arm): a motion is valid when every configuration on it, sampled at the
-hidden world's own sub-step (0.001 rad, `COLLISION_RESOLUTION`), is collision-free, so a
-path the planner accepts is one the world lets through (up to the controller's rounding).
+The planner is given what the oracle is given (the hidden world: its cost rate, its
+obstacles, `Task.blocked`; the box, the start and the goal test) and optimises the task's
+own return. The cost of a straight motion a -> b is ∫ c(x) dt at full speed v_max, and it
+is valid when the world lets it through: both come from the hidden world's own `hold`
+(its sub-steps of 0.001, its trapezoid rule, its stop at the first colliding
+configuration), as the oracle's refined path is executed. So a path's cost is minus the
+return of its replay (up to the controller's interval splitting), and a path the planner
+accepts is one the world lets through. The motion cost heuristic (BIT*) is |b - a| / v_max,
+admissible because c >= 1. A state is valid when `Task.blocked` is false there.
 
 Seeding: `ompl.util.RNG.setSeed` seeds the generator of every OMPL random generator made
 after it (the planner's samplers), and the goal sampler draws from a numpy generator of
@@ -27,12 +27,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graphrl.oracle import COLLISION_RESOLUTION
+from graphrl.oracle import REPLAY_ATOL
 from graphrl.planners_known_map import OMPLPlannerParams
 from graphrl.tasks.registry import Task
 
 # goal states drawn once per run (for RRT*'s goal bias and BIT*'s goal samples)
 GOAL_SAMPLES = 64
+# motions remembered (cost, validity) before the memo starts afresh
+MEMO_SIZE = 200_000
 # OMPL's goal test is distanceGoal < threshold: 0 inside the goal region, and never below
 # this outside it
 GOAL_THRESHOLD = 1e-10
@@ -94,6 +96,10 @@ class OMPLPlanner:
             bounds.setHigh(k, float(p.hi[k]))
         space.setBounds(bounds)
         si = ob.SpaceInformation(space)
+        # the planner's model of a motion is the hidden world itself (no noise: `hold`
+        # integrates the commanded velocity)
+        self.world = task.make_world(np.random.default_rng(int(seed)))
+        self._memo: dict[tuple[bytes, bytes], tuple[float, bool]] = {}
         blocked = task.blocked
         if blocked is None:
             si.setStateValidityChecker(lambda s: True)
@@ -103,7 +109,6 @@ class OMPLPlanner:
             si.setMotionValidator(self._validator)
         si.setup()
         self.si, self.space = si, space
-        self.step = params.cost_resolution * float(np.max(p.hi - p.lo))
         self.objective = _Objective(ob, si, self)
         rng = np.random.default_rng(int(seed))
         self.goal = _Goal(ob, si, self, _goal_pool(task, rng))
@@ -133,21 +138,31 @@ class OMPLPlanner:
     def _vec(self, s) -> np.ndarray:
         return np.array([s[k] for k in range(self.dim)], dtype=float)
 
-    def segment_cost(self, a: np.ndarray, b: np.ndarray) -> float:
-        """∫ c dt along a -> b at full speed (trapezoid rule), = minus its return."""
+    def motion(self, a: np.ndarray, b: np.ndarray) -> tuple[float, bool]:
+        """(∫ c dt, whether the world lets it through) for the straight motion a -> b at
+        full speed: the hidden world's own `hold` (its sub-steps, its collision stop), the
+        very integration the replay will do. Memoised: OMPL asks for the cost and the
+        validity of the same motion in turn."""
+        key = (a.tobytes(), b.tobytes())
+        hit = self._memo.get(key)
+        if hit is not None:
+            return hit
         length = float(np.linalg.norm(b - a))
         if length == 0.0:
-            return 0.0
-        n = max(1, math.ceil(length / self.step))
-        pts = a + np.linspace(0.0, 1.0, n + 1)[:, None] * (b - a)
-        c = np.asarray(self.task.cost_rate(pts), dtype=float)
-        return float(np.sum(c[1:] + c[:-1]) / 2 * (length / n) / self.task.prior.v_max)
+            out = (0.0, True)
+        else:
+            v = self.task.prior.v_max
+            self.world.state = a.copy()
+            reward = self.world.hold((b - a) * (v / length), length / v)
+            out = (-reward, bool(np.allclose(self.world.state, b, atol=REPLAY_ATOL)))
+        if len(self._memo) >= MEMO_SIZE:
+            self._memo.clear()
+        self._memo[key] = out
+        return out
 
-    def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool:
-        length = float(np.linalg.norm(b - a))
-        n = max(1, math.ceil(length / COLLISION_RESOLUTION))
-        pts = a + np.linspace(0.0, 1.0, n + 1)[:, None] * (b - a)
-        return not bool(np.any(self.task.blocked(pts)))
+    def segment_cost(self, a: np.ndarray, b: np.ndarray) -> float:
+        cost, free = self.motion(a, b)
+        return cost if free else math.inf
 
     # planning ------------------------------------------------------------------------
     def _snapshot(self, planning_time: float) -> PlannedPath:
@@ -232,27 +247,6 @@ def _MotionValidator(ob, si, planner: OMPLPlanner):
             super().__init__(si)
 
         def checkMotion(self, s1, s2, *rest):
-            return planner.motion_free(planner._vec(s1), planner._vec(s2))
+            return planner.motion(planner._vec(s1), planner._vec(s2))[1]
 
     return MotionValidator()
-
-
-class WaypointPolicy:
-    """Follows a planned path waypoint by waypoint with the task's local controller: the
-    greedy-policy interface of `graphrl.training.rollout`, so the path is evaluated exactly
-    as every agent's greedy policy is. With no path it waits (as an agent with no path)."""
-
-    def __init__(self, waypoints: np.ndarray, delta: float) -> None:
-        self.w = np.asarray(waypoints, dtype=float)
-        self.delta = delta
-        self.i = 1
-
-    def reset(self) -> None:
-        self.i = 1
-
-    def act(self, state: np.ndarray) -> np.ndarray | None:
-        while self.i < len(self.w) and np.linalg.norm(self.w[self.i] - state) <= self.delta:
-            self.i += 1
-        if self.i >= len(self.w):
-            return None
-        return self.w[self.i]

@@ -10,6 +10,3 @@ name: ompl_bitstar
 planner: bitstar
 # cumulative seconds of planning (wall time on this machine): the issue's 1, 10 and 60 s
 planning_times: [1, 10, 60]
-# cost-rate samples along a motion every 0.002 x the box's longest side (0.002 on the
-# puddle worlds; 0.0126 rad on the arm, whose stability cost varies over tenths of a rad)
-cost_resolution: 0.002

@@ -1,0 +1,135 @@
+"""Known-map planners against learning without a map (`graphrl known-map`, issue 14).
+
+One panel per task: each planner's replayed return against planning wall time (median over
+seeds, with every seed's points), against two lines: the optimum (oracle) and the graph
+agent's final return (median over its seeds, after its whole training budget). The table
+gives, per task, each planner's return after each planning budget and the graph agent's
+final return, both as gaps to the optimum.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib import rc_context
+
+from graphrl.analysis.plots import STYLE, _figure, save_figure
+from graphrl.analysis.results import gap_percent_of
+from graphrl.planners_known_map import KNOWN_MAP
+
+LEARNER = "graph"  # the learning agent drawn as a line: the graph agent (graph, graph_arm)
+
+
+def is_planner_row(agent: pd.Series) -> pd.Series:
+    return agent.astype(str).str.contains(KNOWN_MAP, regex=False)
+
+
+def _learner_finals(runs: pd.DataFrame) -> pd.DataFrame:
+    """The graph agent's final evaluation per run (noise-free variant only)."""
+    learners = runs[~is_planner_row(runs.agent)
+                    & runs.agent.astype(str).str.fullmatch(r"graph(_arm)?")]
+    last = learners.sort_values("training_time").groupby("run_dir").tail(1)
+    return last
+
+
+def planner_points(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per task, planner and planning budget (its index, `episode`): the median planning
+    time and replayed return over seeds, and how many seeds reached the goal."""
+    p = runs[is_planner_row(runs.agent)]
+    rows = []
+    for (task, agent, budget), g in p.groupby(["task", "agent", "episode"], sort=True):
+        opt = float(g.optimal_return.median())
+        ret = float(g.eval_return.median())
+        rows.append({"task": task, "agent": agent, "budget": int(budget),
+                     "planning_time": float(g.training_time.median()),
+                     "return_median": ret, "gap_percent": float(gap_percent_of(ret, opt)),
+                     "n_reached_goal": int(g.eval_reached_goal.sum()), "n_seeds": len(g),
+                     "optimal_return": opt})
+    return pd.DataFrame(rows)
+
+
+def known_map_markdown(runs: pd.DataFrame) -> str:
+    pts = planner_points(runs)
+    finals = _learner_finals(runs)
+    lines = ["| task | who | after | return (median over seeds) | gap to optimum % | "
+             "reach the goal |", "|---|---|---|---|---|---|"]
+    for task in sorted(pts.task.unique()) if len(pts) else []:
+        opt = float(pts[pts.task == task].optimal_return.median())
+        for _, r in pts[pts.task == task].iterrows():
+            lines.append(f"| {task} | {r.agent} | {r.planning_time:.0f} s of planning | "
+                         f"{r.return_median:.4f} | {r.gap_percent:.2f} | "
+                         f"{r.n_reached_goal}/{r.n_seeds} |")
+        f = finals[finals.task == task]
+        if len(f):
+            ret = float(f.eval_return.median())
+            t = float(f.training_time.median())
+            lines.append(f"| {task} | {f.agent.iloc[0]} (learns without the map) | "
+                         f"{t:.0f} s of training | {ret:.4f} | "
+                         f"{float(gap_percent_of(ret, opt)):.2f} | "
+                         f"{int(f.eval_reached_goal.sum())}/{len(f)} |")
+        lines.append(f"| {task} | optimum (oracle) | | {opt:.4f} | 0 | |")
+    lines += ["", f"Planners marked ({KNOWN_MAP}) are OMPL's, given the hidden world (cost "
+              "rate and obstacles); their time is planning wall time on this machine, one run "
+              "at a time, and each return is their path replayed in the true world by the "
+              "evaluation every agent's greedy policy gets. The graph agent learns without "
+              "the map; its row is its final greedy return after its training budget."]
+    return "\n".join(lines)
+
+
+def known_map_figure(runs: pd.DataFrame, title: str | None = None):
+    pts = planner_points(runs)
+    finals = _learner_finals(runs)
+    planners = runs[is_planner_row(runs.agent)]
+    tasks = sorted(pts.task.unique())
+    fig, axes = _figure(len(tasks))
+    for ax, task in zip(axes, tasks, strict=True):
+        opt = float(pts[pts.task == task].optimal_return.median())
+        for i, (agent, g) in enumerate(pts[pts.task == task].groupby("agent", sort=True)):
+            color = f"C{i}"
+            seeds = planners[(planners.task == task) & (planners.agent == agent)]
+            ax.plot(seeds.training_time, seeds.eval_return, linestyle="none", marker=".",
+                    markersize=2.5, color=color, alpha=0.5)
+            ax.plot(g.planning_time, g.return_median, marker="o", markersize=3, color=color,
+                    label=f"{agent} (median, n={int(g.n_seeds.max())})")
+        ax.axhline(opt, color="black", linestyle="--", linewidth=0.8, label="optimal (oracle)")
+        f = finals[finals.task == task]
+        if len(f):
+            ax.axhline(float(f.eval_return.median()), color="C3", linestyle="-.",
+                       linewidth=0.9, label=f"{f.agent.iloc[0]}, learning without the map: "
+                                            f"final return after "
+                                            f"{float(f.training_time.median()):.0f} s of "
+                                            "training (median)")
+        ax.set_xscale("log")
+        ax.set_xlabel("planning wall time (s)")
+        ax.set_ylabel("return of the replayed path")
+        seen = planners[planners.task == task]
+        ok = seen.eval_return[seen.eval_reached_goal]
+        # paths that reach the goal, down to 1.6 x the optimum (no path: about -20)
+        low = max(float(ok.min()) if len(ok) else 1.6 * opt, 1.6 * opt)
+        if len(f):
+            low = min(low, float(f.eval_return.median()))
+        ax.set_ylim(min(low, 1.05 * opt) - 0.02 * abs(opt), opt + 0.05 * abs(opt))
+        ax.set_title(task if len(tasks) > 1 else None)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=1, frameon=False,
+                  title=KNOWN_MAP + "s against a learner", title_fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=8)
+    return fig
+
+
+def write_known_map(runs: pd.DataFrame, out: Path, name: str,
+                    title: str | None = None) -> list[Path]:
+    written = []
+    with rc_context(STYLE):
+        fig = known_map_figure(runs, title)
+        for ext in ("png", "pdf"):
+            path = Path(out) / f"{name}.{ext}"
+            save_figure(fig, path)
+            written.append(path)
+    return written
+
+
+def has_planner_runs(runs: pd.DataFrame) -> bool:
+    return bool(len(runs)) and bool(np.any(is_planner_row(runs.agent)))
