@@ -45,20 +45,22 @@ from graphrl.training import rollout
 
 
 def path_table(paths) -> pa.Table:
-    rows: dict[str, list] = {"budget": [], "planning_time": [], "step": [],
-                             "planner_cost": []}
+    rows: dict[str, list] = {"budget": [], "planning_time": [], "planning_cpu_time": [],
+                             "step": [], "planner_cost": []}
     dim = max((p.waypoints.shape[1] for p in paths if len(p.waypoints)), default=0)
     coords: list[list[float]] = [[] for _ in range(dim)]
     for b, p in enumerate(paths):
         for i, w in enumerate(p.waypoints):
             rows["budget"].append(b)
             rows["planning_time"].append(p.planning_time)
+            rows["planning_cpu_time"].append(p.planning_cpu_time)
             rows["step"].append(i)
             rows["planner_cost"].append(p.planner_cost)
             for k in range(dim):
                 coords[k].append(float(w[k]))
     cols = {"budget": pa.array(rows["budget"], pa.int64()),
             "planning_time": pa.array(rows["planning_time"], pa.float64()),
+            "planning_cpu_time": pa.array(rows["planning_cpu_time"], pa.float64()),
             "step": pa.array(rows["step"], pa.int64()),
             "planner_cost": pa.array(rows["planner_cost"], pa.float64())}
     for k in range(dim):
@@ -110,7 +112,8 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
                      "eval_rollouts": len(results),
                      "eval_goal_fraction": float(np.mean(reached))})
         final = results[0]
-        print(f"{agent_label}: after {p.planning_time:.1f} s of planning: return "
+        print(f"{agent_label}: after {p.planning_time:.1f} s of planning ("
+              f"{p.planning_cpu_time:.1f} s CPU): return "
               f"{rows[-1]['eval_return']:.4f} replayed (planner's estimate "
               f"{-p.planner_cost:.4f}), goal {'reached' if all(reached) else 'NOT reached'}",
               file=sys.stderr)
@@ -134,6 +137,9 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
         "reached_goal": last["eval_reached_goal"], "n_nodes": last["n_nodes"],
         "training_time": last["training_time"], "episodes": len(rows), "wall_time": wall,
         "planning_times": [p.planning_time for p in paths],
+        # CPU seconds of this process over the same solves: below the wall time when the
+        # machine is shared (the planner got less than a core)
+        "planning_cpu_times": [p.planning_cpu_time for p in paths],
     }
     write_json(meta, out / "run.json")
     return TrainSummary(out, last["eval_return"], oracle["optimal_return"],

@@ -45,6 +45,7 @@ class PlannedPath:
     """The best path after `planning_time` seconds (cumulative wall time of `solve`)."""
 
     planning_time: float
+    planning_cpu_time: float     # the process's CPU seconds over the same solves
     waypoints: np.ndarray        # (n, d); empty when no path to the goal was found yet
     planner_cost: float          # the planner's own estimate of -return (inf: no path)
     n_vertices: int
@@ -165,26 +166,28 @@ class OMPLPlanner:
         return cost if free else math.inf
 
     # planning ------------------------------------------------------------------------
-    def _snapshot(self, planning_time: float) -> PlannedPath:
+    def _snapshot(self, planning_time: float, cpu: float) -> PlannedPath:
         ob, _, _ = _ompl()
         data = ob.PlannerData(self.si)
         self.planner.getPlannerData(data)
         n_v, n_e = int(data.numVertices()), int(data.numEdges())
         if not self.pdef.hasExactSolution():
-            return PlannedPath(planning_time, np.zeros((0, self.dim)), math.inf, n_v, n_e)
+            return PlannedPath(planning_time, cpu, np.zeros((0, self.dim)), math.inf, n_v,
+                               n_e)
         path = self.pdef.getSolutionPath()
         w = np.array([self._vec(path.getState(i)) for i in range(path.getStateCount())])
         cost = float(sum(self.segment_cost(a, b) for a, b in zip(w[:-1], w[1:], strict=True)))
-        return PlannedPath(planning_time, w, cost, n_v, n_e)
+        return PlannedPath(planning_time, cpu, w, cost, n_v, n_e)
 
     def plan(self, times: Sequence[float]) -> list[PlannedPath]:
         """Plan on, one `solve` per budget, taking the best path at each cumulative time."""
-        out, spent = [], 0.0
+        out, spent, cpu = [], 0.0, 0.0
         for t in times:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             self.planner.solve(max(float(t) - spent, 1e-3))
             spent += time.perf_counter() - t0
-            out.append(self._snapshot(spent))
+            cpu += time.process_time() - c0
+            out.append(self._snapshot(spent, cpu))
         return out
 
 
