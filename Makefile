@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test test-fast lint bench seeds figures clean
+.PHONY: install run test test-fast lint bench seeds figures known-map-figure clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -43,12 +43,19 @@ seeds: install
 # `completed` for the same config is skipped, the others (never run, interrupted, failed)
 # run again. Then the plots.
 EXP := outputs/experiments
+# Known-map planners, not learners (issue 14): OMPL's RRT* and BIT* given the hidden world,
+# run only where the optional package ompl is installed (pip install 'graphrl[ompl]').
+# Their rows join the Fig. 3(a) and Fig. 5 tables (not the learning curves: their x-axis
+# is planning time); `graphrl known-map` draws their return against planning time.
+KNOWN_MAP := $(shell $(BIN)/python -c "import ompl" >/dev/null 2>&1 && echo yes)
+PLANNERS = $(if $(KNOWN_MAP),$(EXP)/known_map/$(1))
 figures: install
+	$(if $(KNOWN_MAP),$(BIN)/graphrl train -m experiment=known_map)
 	$(BIN)/graphrl train -m experiment=fig2
 	$(BIN)/graphrl plot $(EXP)/fig2 --out outputs/figures --name fig2 \
 		--title "Maze puddle world, seed 0 (Fig. 2)"
 	$(BIN)/graphrl train -m experiment=fig3a
-	$(BIN)/graphrl plot $(EXP)/fig3a --out outputs/figures --name fig3a \
+	$(BIN)/graphrl plot $(EXP)/fig3a $(call PLANNERS,puddle_maze) --out outputs/figures --name fig3a \
 		--title "Maze puddle world, 10 seeds (Fig. 3a)"
 	$(BIN)/graphrl train -m experiment=fig3b
 	$(BIN)/graphrl plot $(EXP)/fig3b --out outputs/figures --name fig3b \
@@ -58,13 +65,13 @@ figures: install
 		--name fig3b_unknown_long \
 		--title "Maze: unknown goal at 2700 s against the known goal at 900 s, 10 seeds"
 	$(BIN)/graphrl train -m experiment=fig3a_classic
-	$(BIN)/graphrl plot $(EXP)/fig3a_classic --out outputs/figures --name fig3a_classic \
+	$(BIN)/graphrl plot $(EXP)/fig3a_classic $(call PLANNERS,puddle) --out outputs/figures --name fig3a_classic \
 		--title "Classic puddle world, 10 seeds (Fig. 3a's comparison)"
 	$(BIN)/graphrl train -m experiment=fig3b_classic
 	$(BIN)/graphrl plot $(EXP)/fig3b_classic --out outputs/figures --name fig3b_classic \
 		--title "Classic puddle world: noise and unknown goal, 10 seeds (Fig. 3b's variants)"
 	$(BIN)/graphrl train -m experiment=fig5
-	$(BIN)/graphrl plot $(EXP)/fig5 --out outputs/figures --name fig5 --statistic median \
+	$(BIN)/graphrl plot $(EXP)/fig5 $(call PLANNERS,arm3) --out outputs/figures --name fig5 --statistic median \
 		--title "3-link arm, 10 seeds (Fig. 5)"
 	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
 		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
@@ -77,7 +84,14 @@ figures: install
 		--statistic median --title "What each addition buys, 10 seeds (ablation)"
 	$(BIN)/graphrl placement $(EXP)/ablation/*/paper_s* \
 		$(EXP)/ablation/*/none_s* --out outputs/figures --name fig2_placement
+	$(if $(KNOWN_MAP),$(MAKE) known-map-figure)
 	$(BIN)/graphrl report outputs/figures
+
+# return against planning time, with the optimum and the graph agent's final return
+known-map-figure: install
+	$(BIN)/graphrl known-map $(EXP)/known_map $(EXP)/fig3a/graph_s* \
+		$(EXP)/fig3a_classic/graph_s* $(EXP)/fig5/graph_arm_s* --out outputs/figures \
+		--title "Known-map planners (not learners) against the graph agent's final return"
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -77,3 +77,32 @@ def test_rrtstar_on_puddle_reaches_the_goal_no_better_than_the_optimum(compose_c
     from graphrl.app.main import evaluate_run
     again, _ = evaluate_run(tmp_path / "run")
     assert again.reached_goal and again.ret == s.final_return
+
+
+def test_planner_rows_in_tables_and_the_planning_time_figure(compose_cfg, tmp_path):
+    pytest.importorskip("ompl")
+    from typer.testing import CliRunner
+
+    from graphrl.app.cli import app
+    from graphrl.app.main import run_train
+
+    run_train(compose_cfg("agent=ompl_bitstar", "agent.planning_times=[0.5,1]"),
+              tmp_path / "planner")
+    run_train(compose_cfg("train.max_training_time=20"), tmp_path / "graph")
+    out = tmp_path / "figs"
+    res = CliRunner().invoke(app, ["plot", str(tmp_path / "planner"), str(tmp_path / "graph"),
+                                   "--out", str(out), "--name", "mixed"])
+    assert res.exit_code == 0, res.output
+    table = (out / "mixed_summary.md").read_text()
+    assert f"ompl_bitstar ({KNOWN_MAP})" in table and "planning wall time" in table
+    # the learning curves are the learners' only (the planner's x-axis is planning time)
+    runs = pq.read_table(out / "mixed_runs.parquet").to_pandas()
+    assert set(runs.agent) == {"graph", f"ompl_bitstar ({KNOWN_MAP})"}
+    res = CliRunner().invoke(app, ["known-map", str(tmp_path / "planner"),
+                                   str(tmp_path / "graph"), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert (out / "known_map.png").stat().st_size > 0
+    md = (out / "known_map_summary.md").read_text()
+    assert "s of planning" in md and "learns without the map" in md and "optimum" in md
+    res = CliRunner().invoke(app, ["known-map", str(tmp_path / "graph"), "--out", str(out)])
+    assert res.exit_code == 2 and "no known-map planner runs" in res.output

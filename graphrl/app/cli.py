@@ -138,15 +138,16 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
     return None
 
 
-def _check(config_name: str, cfg, tasks: dict):
-    """Build the run's objects (the task once per distinct task config): ConfigError."""
+def _check(config_name: str, cfg, tasks: dict, label: str | None = None):
+    """Build the run's objects (the task once per distinct task config): ConfigError.
+    `label`: the task's name (its preset), which names its oracle cache entry."""
     from graphrl.app.config import plain
     from graphrl.app.main import build_run_task, check_config
 
-    key = json.dumps([plain(cfg.get(k)) for k in ("task", "controller", "variant")],
+    key = json.dumps([label, *(plain(cfg.get(k)) for k in ("task", "controller", "variant"))],
                      sort_keys=True)
     if key not in tasks:
-        tasks[key] = build_run_task(cfg)
+        tasks[key] = build_run_task(cfg, label)
     if config_name == "train":
         check_config(cfg, tasks[key])
     return tasks[key]
@@ -183,7 +184,11 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
         try:
             full = _compose_job(compose, config_name, extra, job.overrides, composed, parser)
             cfg = _task_cfg(full)
-            task = _check(config_name, cfg, tasks)
+            # the job's task preset names its task (and its oracle cache entry), as in the
+            # job itself; without it a sweep over `task` would look up every oracle as
+            # `puddle-<key>` and compute the others again
+            label = OmegaConf.select(full, "hydra.runtime.choices.task", default=None)
+            task = _check(config_name, cfg, tasks, None if label is None else str(label))
         except ConfigError as err:
             fail(f"{job.name}: {err}")
         except Exception as err:
