@@ -22,6 +22,11 @@ from graphrl.planners_known_map import KNOWN_MAP
 LEARNER = "graph"  # the learning agent drawn as a line: the graph agent (graph, graph_arm)
 
 
+def _short(agent: str) -> str:
+    """The planner's name without the label the legend's title already carries."""
+    return agent.replace(f" ({KNOWN_MAP})", "")
+
+
 def is_planner_row(agent: pd.Series) -> pd.Series:
     return agent.astype(str).str.contains(KNOWN_MAP, regex=False)
 
@@ -92,14 +97,13 @@ def known_map_figure(runs: pd.DataFrame, title: str | None = None):
             ax.plot(seeds.training_time, seeds.eval_return, linestyle="none", marker=".",
                     markersize=2.5, color=color, alpha=0.5)
             ax.plot(g.planning_time, g.return_median, marker="o", markersize=3, color=color,
-                    label=f"{agent} (median, n={int(g.n_seeds.max())})")
+                    label=f"{_short(agent)} (median, n={int(g.n_seeds.max())})")
         ax.axhline(opt, color="black", linestyle="--", linewidth=0.8, label="optimal (oracle)")
         f = finals[finals.task == task]
         if len(f):
             ax.axhline(float(f.eval_return.median()), color="C3", linestyle="-.",
-                       linewidth=0.9, label=f"{f.agent.iloc[0]}, learning without the map: "
-                                            f"final return after "
-                                            f"{float(f.training_time.median()):.0f} s of "
+                       linewidth=0.9, label=f"{f.agent.iloc[0]} (learner, no map): final, "
+                                            f"{float(f.training_time.median()):.0f} s "
                                             "training (median)")
         ax.set_xscale("log")
         ax.set_xlabel("planning wall time (s)")
@@ -110,10 +114,16 @@ def known_map_figure(runs: pd.DataFrame, title: str | None = None):
         low = max(float(ok.min()) if len(ok) else 1.6 * opt, 1.6 * opt)
         if len(f):
             low = min(low, float(f.eval_return.median()))
-        ax.set_ylim(min(low, 1.05 * opt) - 0.02 * abs(opt), opt + 0.05 * abs(opt))
+        bottom = min(low, 1.05 * opt) - 0.02 * abs(opt)
+        ax.set_ylim(bottom, opt + 0.05 * abs(opt))
+        if float(seen.eval_return.min()) < bottom:  # say so: points leave the axis
+            note = (f"axis cut at {bottom:.2f} (points down to "
+                    f"{float(seen.eval_return.min()):.1f})").replace("-", "\u2212")
+            ax.plot([], [], linestyle="none", label=note)
         ax.set_title(task if len(tasks) > 1 else None)
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=1, frameon=False,
-                  title=KNOWN_MAP + "s against a learner", title_fontsize=7)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.33), ncol=1, frameon=False,
+                  title="known-map planners (NOT learners) and a learner",
+                  title_fontsize=7)
     if title:
         fig.suptitle(title, fontsize=8)
     return fig
