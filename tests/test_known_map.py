@@ -106,3 +106,16 @@ def test_planner_rows_in_tables_and_the_planning_time_figure(compose_cfg, tmp_pa
     assert "s of planning" in md and "learns without the map" in md and "optimum" in md
     res = CliRunner().invoke(app, ["known-map", str(tmp_path / "graph"), "--out", str(out)])
     assert res.exit_code == 2 and "no known-map planner runs" in res.output
+
+
+def test_a_sweep_over_tasks_looks_up_each_oracle_under_its_own_name(tmp_path):
+    # experiment=known_map sweeps task=puddle,puddle_maze,arm3: the launching process must
+    # find (or compute) each task's oracle under its preset's name, as its job will
+    from graphrl.app.cli import precheck
+
+    cache = tmp_path / "cache"
+    precheck("train", ["-m", "task=puddle,puddle_maze", f"hydra.sweep.dir={tmp_path / 's'}",
+                       "oracle.resolutions=[51,101]", f"oracle.cache_dir={cache}",
+                       "progress=false"])
+    names = sorted(p.name.split("-")[0] for p in cache.glob("*.json"))
+    assert names == ["puddle", "puddle_maze"]
