@@ -30,6 +30,7 @@ from omegaconf import DictConfig
 
 from graphrl.analysis.results import (
     COMPLETED,
+    INTERRUPTED,
     gap_percent_of,
     metrics_table,
     write_json,
@@ -69,7 +70,7 @@ def path_table(paths) -> pa.Table:
 
 
 def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParams):
-    from graphrl.app.main import TrainSummary, optimal_return, oracle_warning
+    from graphrl.app.main import Interrupted, TrainSummary, optimal_return, oracle_warning
 
     require_ompl(params.name)
     from graphrl.planners_known_map.ompl_planner import OMPLPlanner
@@ -94,6 +95,12 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
         raise ConfigError("agent", f"={params.name}: {err}") from None
     try:
         paths = planner.plan(params.planning_times)
+    except KeyboardInterrupt:
+        write_json({"status": INTERRUPTED, "seed": seed, "config": plain(cfg),
+                    "known_map": True, "training_time": 0.0, "episodes": 0},
+                   out / "run.json")
+        raise Interrupted(f"interrupted: {out}: while planning (run.json status: "
+                          "interrupted; a planner run writes its tables at the end)") from None
     finally:
         planner.close()
     rows, final = [], None
