@@ -16,6 +16,7 @@ from graphrl.agents.graph.schedule import ExplorationSchedules, Schedule
 from graphrl.app.config import CONF_DIR, OracleConfig, SnapshotConfig, agent_params
 from graphrl.app.main import check_config
 from graphrl.params import ConfigError, build
+from graphrl.planners_known_map import PLANNERS, is_planner, ompl_available
 from graphrl.tasks.base import ControllerParams, VariantParams
 from graphrl.tasks.registry import TASKS
 from graphrl.training import Budget
@@ -32,6 +33,12 @@ def presets(group: str) -> list[str]:
     for name in presets(group)])
 def test_every_preset_composes_and_builds(compose_cfg, group, name):
     cfg = compose_cfg(f"{group}={name}")
+    if is_planner(agent_params(cfg)) and not ompl_available():
+        # a known-map planner without its optional package: refused at check time, in one
+        # line (CI runs without ompl)
+        with pytest.raises(ConfigError, match=r"graphrl\[ompl\]"):
+            check_config(cfg)
+        return
     check_config(cfg)  # builds the task, the agent, the budget, the oracle and snapshots
 
 
@@ -44,6 +51,7 @@ def test_every_schedule_preset_builds(compose_cfg, name):
 def _schemas() -> set[type]:
     """Every parameter dataclass reachable from the registries and the run config."""
     roots = [k.params for k in AGENTS.values()] + [k.params for k in TASKS.values()] + [
+        *PLANNERS.values(),
         ControllerParams, VariantParams, Budget, OracleConfig, SnapshotConfig]
     seen: set[type] = set()
     stack = list(roots)

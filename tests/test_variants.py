@@ -69,9 +69,19 @@ def _sweep_values(name: str) -> dict[str, list[str]]:
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_every_swept_choice_of_every_experiment_composes(compose_cfg, name):
+    from graphrl.app.config import agent_params
+    from graphrl.params import ConfigError
+    from graphrl.planners_known_map import is_planner, ompl_available
+
     for group, values in _sweep_values(name).items():
         for value in values:
-            check_config(compose_cfg(f"experiment={name}", f"{group}={value}"))
+            cfg = compose_cfg(f"experiment={name}", f"{group}={value}")
+            if is_planner(agent_params(cfg)) and not ompl_available():
+                # experiment=known_map without the optional package: one-line refusal
+                with pytest.raises(ConfigError, match=r"graphrl\[ompl\]"):
+                    check_config(cfg)
+                continue
+            check_config(cfg)
 
 
 def test_the_maze_figure_3_runs_on_the_maze_with_maze_grids(compose_cfg):

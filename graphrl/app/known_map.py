@@ -151,4 +151,4 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
     write_json(meta, out / "run.json")
     return TrainSummary(out, last["eval_return"], oracle["optimal_return"],
                         last["eval_reached_goal"], last["n_nodes"], last["training_time"],
-                        len(rows), wall)
+                        len(rows), wall, known_map=True)

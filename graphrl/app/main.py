@@ -217,6 +217,7 @@ class TrainSummary:
     training_time: float
     episodes: int
     wall_time: float
+    known_map: bool = False  # a known-map planner's run: budgets and planning time
 
     @property
     def gap_percent(self) -> float:
@@ -513,8 +514,11 @@ def train_main(cfg: DictConfig) -> float | None:
             raise SystemExit(130) from None
     print(f"{s.run_dir}: return {s.final_return:.4f} (optimum {s.optimal_return:.4f}, "
           f"gap {s.gap_percent:.2f} %), goal {'reached' if s.reached_goal else 'NOT reached'}, "
-          f"{s.n_nodes} nodes, {s.episodes} episodes, training time {s.training_time:.0f} s, "
-          f"wall {s.wall_time:.1f} s")
+          + (f"{s.n_nodes} tree nodes, {s.episodes} planning budgets, planning time "
+             f"{s.training_time:.0f} s (a known-map planner, not a learner), "
+             if s.known_map else
+             f"{s.n_nodes} nodes, {s.episodes} episodes, training time {s.training_time:.0f} s, ")
+          + f"wall {s.wall_time:.1f} s")
     return s.final_return
 
 
