@@ -155,15 +155,16 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
     return None
 
 
-def _check(config_name: str, cfg, tasks: dict):
-    """Build the run's objects (the task once per distinct task config): ConfigError."""
+def _check(config_name: str, cfg, tasks: dict, label: str | None = None):
+    """Build the run's objects (the task once per distinct task config): ConfigError.
+    `label`: the task's name (its preset), which names its oracle cache entry."""
     from graphrl.app.config import plain
     from graphrl.app.main import build_run_task, check_config
 
-    key = json.dumps([plain(cfg.get(k)) for k in ("task", "controller", "variant")],
+    key = json.dumps([label, *(plain(cfg.get(k)) for k in ("task", "controller", "variant"))],
                      sort_keys=True)
     if key not in tasks:
-        tasks[key] = build_run_task(cfg)
+        tasks[key] = build_run_task(cfg, label)
     if config_name == "train":
         check_config(cfg, tasks[key])
     else:
@@ -204,7 +205,11 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
         try:
             full = _compose_job(compose, config_name, extra, job.overrides, composed, parser)
             cfg = _task_cfg(full)
-            task = _check(config_name, cfg, tasks)
+            # the job's task preset names its task (and its oracle cache entry), as in the
+            # job itself; without it a sweep over `task` would look up every oracle as
+            # `puddle-<key>` and compute the others again
+            label = OmegaConf.select(full, "hydra.runtime.choices.task", default=None)
+            task = _check(config_name, cfg, tasks, None if label is None else str(label))
         except ConfigError as err:
             fail(f"{job.name}: {err}")
         except Exception as err:
@@ -523,6 +528,35 @@ def plot(
     typer.echo(markdown)
     typer.echo(f"\nwrote {out / name}_runs.parquet, {name}_summary.md/.parquet, "
                + ", ".join(f.name for f in figures))
+
+
+@app.command(name="known-map")
+def known_map(
+    paths: Annotated[list[Path], typer.Argument(
+        help="Known-map planner runs (experiment=known_map) and the learning runs to "
+             "compare with (e.g. outputs/experiments/fig3a).")],
+    out: Annotated[Path, typer.Option(help="Directory for the figure and table.")] = Path(
+        "outputs/figures"),
+    name: Annotated[str, typer.Option(help="File name stem.")] = "known_map",
+    title: Annotated[str | None, typer.Option(help="Figure title (default: none).")] = None,
+) -> None:
+    """Known-map planners (not learners): return against planning time, with the optimum
+    and the graph agent's final return as lines, and their table."""
+    from graphrl.analysis.known_map_plots import (
+        has_planner_runs,
+        known_map_markdown,
+        write_known_map,
+    )
+    from graphrl.analysis.results import write_text
+
+    runs = _collect(paths, include_unfinished=False)
+    if not has_planner_runs(runs):
+        fail(f"no known-map planner runs (agent=ompl_*) under: {', '.join(map(str, paths))}")
+    figures = write_known_map(runs, out, name, title)
+    markdown = known_map_markdown(runs)
+    write_text(markdown + "\n", out / f"{name}_summary.md")  # `graphrl report` collects it
+    typer.echo(markdown)
+    typer.echo(f"\nwrote {out / name}_summary.md, " + ", ".join(f.name for f in figures))
 
 
 @app.command()

@@ -41,6 +41,9 @@ from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.app.progress import RunProgress
 from graphrl.params import ConfigError
+from graphrl.planners_known_map import is_planner, require_ompl
+from graphrl.planners_known_map.policy import PATH_TABLE
+from graphrl.planners_known_map.policy import policy_from_tables as planned_policy
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 from graphrl.tasks.registry import Task, build_task
 from graphrl.training import Rollout, rollout, train
@@ -159,7 +162,9 @@ def check_config(cfg: DictConfig, task: Task | None = None) -> None:
     task = task if task is not None else build_run_task(cfg)
     _check_goal_in_box(task)
     oracle_lib.check_task(task)
-    config.agent_params(cfg)
+    params = config.agent_params(cfg)
+    if is_planner(params):  # a known-map planner needs the optional package ompl
+        require_ompl(params.name)
     config.budget(cfg)
     config.oracle_config(cfg)
     config.snapshot_config(cfg)
@@ -222,6 +227,7 @@ class TrainSummary:
     training_time: float
     episodes: int
     wall_time: float
+    known_map: bool = False  # a known-map planner's run: budgets and planning time
 
     @property
     def gap_percent(self) -> float:
@@ -240,6 +246,9 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     if (out / "snapshots").is_dir():
         shutil.rmtree(out / "snapshots")
     params = config.agent_params(cfg)
+    if is_planner(params):  # a known-map planner, not a learner: graphrl/app/known_map.py
+        from graphrl.app.known_map import run_planner
+        return run_planner(cfg, out, task, params)
     seed = int(cfg.seed)
     agent_rng, run_rng = np.random.default_rng(seed).spawn(2)
     agent = make_agent(params, task.prior, agent_rng)
@@ -402,7 +411,9 @@ def load_run(run_dir: Path, unfinished_ok: bool = False) -> tuple[DictConfig, di
         raise RunFileError(f"{cfg_path}: missing (and {meta_path} holds no config)")
     cfg = _upgrade(cfg)
     config.import_dirs_of_run(run_dir)  # where a task class (`_target_`) was found
-    for stem in agent_kind(config.agent_params(cfg)).tables:
+    params = config.agent_params(cfg)
+    stems = (PATH_TABLE,) if is_planner(params) else agent_kind(params).tables
+    for stem in stems:
         if not (run_dir / f"{stem}.parquet").exists():
             raise ConfigError(f"run directory {str(run_dir)!r} is not a finished graphrl run "
                               f"(missing {stem}.parquet)")
@@ -416,7 +427,9 @@ def evaluate_run(run_dir: Path) -> tuple[Rollout, dict]:
     tables = {p.stem: read_parquet(p) for p in sorted(Path(run_dir).glob("*.parquet"))
               if p.stem not in RUN_FILES}
     try:
-        policy = make_policy(config.agent_params(cfg), tables, task.prior)
+        params = config.agent_params(cfg)
+        policy = (planned_policy(tables, task.prior) if is_planner(params)
+                  else make_policy(params, tables, task.prior))
     except (KeyError, ValueError, TypeError, IndexError) as err:
         if isinstance(err, ConfigError):
             raise
@@ -485,8 +498,11 @@ def train_main(cfg: DictConfig) -> float | None:
             raise SystemExit(130) from None
     print(f"{s.run_dir}: return {s.final_return:.4f} (optimum {s.optimal_return:.4f}, "
           f"gap {s.gap_percent:.2f} %), goal {'reached' if s.reached_goal else 'NOT reached'}, "
-          f"{s.n_nodes} nodes, {s.episodes} episodes, training time {s.training_time:.0f} s, "
-          f"wall {s.wall_time:.1f} s")
+          + (f"{s.n_nodes} tree nodes, {s.episodes} planning budgets, planning time "
+             f"{s.training_time:.0f} s (a known-map planner, not a learner), "
+             if s.known_map else
+             f"{s.n_nodes} nodes, {s.episodes} episodes, training time {s.training_time:.0f} s, ")
+          + f"wall {s.wall_time:.1f} s")
     return s.final_return
 
 
