@@ -214,6 +214,10 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind
             cfg.task.setdefault("oracle_grids", grids)
+    if cfg.task.get("kind") == "arm3":
+        # arm runs from before the oracle's corridor grids: none
+        cfg.task.setdefault("oracle_corridor", [])
+        cfg.task.setdefault("oracle_corridor_pad", 0.2)
     return cfg
 
 
@@ -284,6 +288,8 @@ def oracle_main(cfg: DictConfig) -> float:
     print(f"optimal return {r['optimal_return']:.5f} on a {'x'.join(map(str, r['grid_size']))} "
           f"grid; refinement difference {100 * r['refinement_difference']:.3f} % "
           f"({'converged' if r['converged'] else 'NOT converged'} to 0.2 %)")
+    for line in oracle_lib.method_lines(r):
+        print(line)
     return r["optimal_return"]
 
 

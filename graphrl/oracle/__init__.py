@@ -1,6 +1,18 @@
 """The optimal return of a deterministic task, cached per task config.
 
 The oracle is the only code besides the environment that sees the hidden parts of a task.
+
+Tasks without obstacles: fast marching on successively finer grids (`graphrl.oracle.fmm`).
+Tasks with obstacles (the arm) get two independent methods, because fast marching sees an
+obstacle as a staircase and converges only at first order there:
+  1. fast marching, plus its finest grid's path refined by random local moves
+     (`graphrl.oracle.path`) and replayed in the hidden world;
+  2. continuous path optimisation (`graphrl.oracle.optimise`): the waypoints of the fast
+     marching path optimised by SLSQP under the collision constraint and the true cost
+     rate, then replayed in the hidden world exactly as an agent's policy is evaluated.
+A replayed return is achievable; the reference (`optimal_return`) is the better of the
+achievable returns (and of the finest fast-marching value, which it must not exceed by a
+margin the grid can explain).
 """
 
 from __future__ import annotations
@@ -15,9 +27,12 @@ import numpy as np
 
 from graphrl.analysis.results import write_json
 from graphrl.oracle.fmm import oracle_return
+from graphrl.oracle.optimise import MARGIN, optimise_path
 from graphrl.oracle.path import descend, refine, resample
+from graphrl.oracle.study import richardson, subbox_study
 from graphrl.params import ConfigError
 from graphrl.tasks.registry import Task
+from graphrl.training import rollout
 
 DEFAULT_RESOLUTIONS = (501, 1001, 2001)
 TOLERANCE = 0.002  # the refinement check: the two finest grids agree to 0.2 %
@@ -34,22 +49,92 @@ COLLISION_RESOLUTION = 0.001
 # a replayed segment that ends farther than this from its end waypoint was stopped by a
 # contact (the world halts at the last collision-free state); below it is rounding
 REPLAY_ATOL = 1e-9
+# the optimiser's collision margin (m) is doubled until its path replays without contact
+OPTIMISE_MARGINS = tuple(MARGIN * 2.0 ** k for k in range(4))
+# its coarse-to-fine rounds: waypoints in the first, then each round halves every segment
+# (arm3: 16 waypoints give 1.333195, 31 give 1.333178, README)
+OPTIMISE_FIRST_WAYPOINTS = 16
+OPTIMISE_ROUNDS = 2
+# bumped when the oracle of tasks with obstacles changes what it computes: their cached
+# results are then recomputed (tasks without obstacles keep their cache keys)
+OBSTACLE_METHODS = 2
+# a Richardson extrapolation counts when the observed order of convergence is in this range
+RICHARDSON_ORDERS = (0.5, 3.0)
 
 
-def task_key(spec: Mapping[str, Any], resolutions: Sequence[int]) -> str:
-    blob = json.dumps({"task": spec, "resolutions": list(resolutions)}, sort_keys=True)
+def task_key(spec: Mapping[str, Any], resolutions: Sequence[int],
+             obstacles: bool = False) -> str:
+    what: dict[str, Any] = {"task": spec, "resolutions": list(resolutions)}
+    if obstacles:
+        what["methods"] = OBSTACLE_METHODS
+    blob = json.dumps(what, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[float, int]:
-    """Return of the finest grid's path after refinement, executed in the hidden world.
+class WaypointPolicy:
+    """The polyline as a policy: its waypoints, one after the other, as the local
+    controller's targets (what an agent's greedy policy hands the controller)."""
+
+    def __init__(self, waypoints: np.ndarray) -> None:
+        self.waypoints = np.asarray(waypoints, dtype=float)
+        self.next = 1
+
+    def reset(self) -> None:
+        self.next = 1
+
+    def act(self, state: np.ndarray) -> np.ndarray | None:
+        if self.next >= len(self.waypoints):
+            return None  # past the last waypoint without reaching the goal: wait it out
+        target = self.waypoints[self.next]
+        self.next += 1
+        return target
+
+
+def replay(task: Task, w: np.ndarray) -> float:
+    """Return of the polyline `w` (from the start) executed in the hidden world.
+
+    Exactly as an agent's greedy policy is evaluated (`graphrl.training.rollout`): the task's
+    local controller drives from waypoint to waypoint in the true environment. A segment
+    that ends in contact, or an end outside the goal, makes the path not count (-inf).
+    """
+    if not np.allclose(w[0], task.prior.start, atol=REPLAY_ATOL):
+        raise ValueError("the path does not begin at the start")
+    env = task.environment(np.random.default_rng(0))  # deterministic tasks: unused
+    out = rollout(WaypointPolicy(w), env, task.prior, task.max_episode_time)
+    reached = np.asarray(out.states[1:])
+    # every waypoint reached exactly (no contact stopped the arm), up to where the goal was
+    exact = np.allclose(reached, w[1:len(reached) + 1], atol=REPLAY_ATOL)
+    return out.ret if (out.reached_goal and exact) else float("-inf")
+
+
+def optimised_return(task: Task, path: np.ndarray) -> dict[str, Any]:
+    """Method 2: the continuous optimum near `path`, replayed (graphrl.oracle.optimise)."""
+    prior = task.prior
+    out: dict[str, Any] = {"optimised_return": float("-inf")}
+    for margin in OPTIMISE_MARGINS:
+        opt = optimise_path(path, task.cost_rate, task.clearance, prior.goal.signed_distance,
+                            prior.lo, prior.hi, prior.v_max, margin=margin,
+                            first_waypoints=OPTIMISE_FIRST_WAYPOINTS, rounds=OPTIMISE_ROUNDS)
+        ret = replay(task, opt.waypoints)
+        out = {"optimised_return": ret, "optimised_cost": opt.cost,
+               "optimised_margin": margin, "optimised_waypoints": len(opt.waypoints),
+               "optimised_rounds": [list(h) for h in opt.history],
+               "optimised_path": opt.waypoints.tolist()}
+        if np.isfinite(ret):
+            break
+    return out
+
+
+def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[float, np.ndarray]:
+    """Method 1's path: the finest grid's path after refinement, executed in the hidden
+    world (its return, -inf if it ends in contact or outside the goal), and the grid path.
 
     Only for tasks with obstacles, where fast marching converges at first order (see
-    `graphrl.oracle.path`). The path is replayed segment by segment at full speed; a replay
-    that ends in contact or outside the goal does not count (-inf).
+    `graphrl.oracle.path`).
     """
     prior = task.prior
-    w = np.vstack([prior.start, descend(T, axes, prior.start)])
+    grid_path = np.vstack([prior.start, descend(T, axes, prior.start)])
+    w = grid_path
     rng = np.random.default_rng(0)  # the oracle is a fixed function of the task
     for spacing in REFINE_SPACINGS:
         try:
@@ -58,15 +143,7 @@ def refined_return(task: Task, T: np.ndarray, axes: list[np.ndarray]) -> tuple[f
                           resolution=COLLISION_RESOLUTION, step=spacing / 2)
         except ValueError:  # a resampled segment grazes an obstacle: keep the last path
             continue
-    world = task.make_world(rng)
-    reward = 0.0
-    for a, b in zip(w[:-1], w[1:], strict=True):
-        length = float(np.linalg.norm(b - a))
-        # the oracle may drive the hidden world directly: full speed along the segment
-        reward += world.hold((b - a) * (prior.v_max / length), length / prior.v_max)
-        if not np.allclose(world.state, b, atol=REPLAY_ATOL):
-            return float("-inf"), len(w)
-    return (reward if bool(prior.in_goal(world.state)) else float("-inf")), len(w)
+    return replay(task, w), w
 
 
 def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
@@ -89,18 +166,81 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
         "resolutions": list(resolutions),
     }
     if task.blocked is not None and finest:
-        path_return, n_waypoints = refined_return(task, finest["T"], finest["axes"])
-        # an executed path's return is achievable, so the better of the two is the reference;
-        # the fast-marching value stays in `returns` (its last entry: the finest grid)
-        result |= {"refined_return": path_return, "refined_waypoints": n_waypoints,
-                   "optimal_return": max(sol.optimal_return, path_return)}
+        path_return, refined = refined_return(task, finest["T"], finest["axes"])
+        result |= {"refined_return": path_return, "refined_waypoints": len(refined)}
+        # method 2 starts from the refined path when it is feasible (else from the grid's)
+        grid_path = np.vstack([prior.start, descend(finest["T"], finest["axes"],
+                                                    prior.start)])
+        del finest["T"]
+        result |= optimised_return(task, refined if np.isfinite(path_return) else grid_path)
+        if task.oracle_corridor:
+            # method 1 again, finer: fast marching in a box around the best path found
+            best = (result["optimised_path"] if result["optimised_return"] >= path_return
+                    else refined)
+            rows = subbox_study(task, np.asarray(best), task.oracle_corridor,
+                                pad=task.oracle_corridor_pad)
+            result |= {"corridor": rows, "corridor_richardson": richardson(
+                [r["spacing"] for r in rows], [r["return"] for r in rows])}
+        result |= agreement(result)
     return result
+
+
+def agreement(result: Mapping[str, Any]) -> dict[str, Any]:
+    """The reference (the better achievable return) and how far the two methods agree.
+
+    Method 1's value is fast marching's best estimate: the Richardson extrapolation of the
+    corridor grids when their observed order is steady (between 0.5 and 3), else the
+    finest corridor grid, else the finest grid of the whole box. Method 2's is the
+    optimised path's replayed return.
+    """
+    fmm = result["returns"][-1]
+    source = "finest grid of the whole box"
+    rows = result.get("corridor", [])
+    if rows:
+        fmm, source = rows[-1]["return"], f"corridor grid h = {rows[-1]['spacing']:g}"
+        rich = result.get("corridor_richardson", {})
+        if RICHARDSON_ORDERS[0] <= rich.get("order", 0.0) <= RICHARDSON_ORDERS[1]:
+            fmm, source = rich["extrapolated"], "Richardson extrapolation of the corridor grids"
+    achievable = [result.get("refined_return", float("-inf")),
+                  result.get("optimised_return", float("-inf"))]
+    best = max(achievable)
+    out: dict[str, Any] = {"fmm_return": fmm, "fmm_source": source}
+    if np.isfinite(best):
+        out["optimal_return"] = best
+        out["methods_difference"] = abs(fmm - best) / abs(best)
+        out["methods_agree"] = bool(out["methods_difference"] <= TOLERANCE)
+    return out
+
+
+def method_lines(r: Mapping[str, Any]) -> list[str]:
+    """What `graphrl oracle` prints about the two methods of a task with obstacles."""
+    if "fmm_return" not in r:
+        return []
+    lines = [f"  method 1, fast marching: {r['fmm_return']:.5f} ({r['fmm_source']}); whole "
+             f"box {', '.join(f'{v:.5f}' for v in r['returns'])} coarse to fine, its path "
+             f"refined and replayed {r['refined_return']:.5f}"]
+    for row in r.get("corridor", []):
+        lines.append(f"    corridor grid h = {row['spacing']:.5f} rad "
+                     f"({'x'.join(map(str, row['shape']))}): {row['return']:.5f}")
+    rich = r.get("corridor_richardson", {})
+    if "order" in rich:
+        lines.append(f"    observed order {rich['order']:.2f}, Richardson extrapolation "
+                     f"{rich['extrapolated']:.5f}")
+    if "optimised_return" in r:
+        lines.append(f"  method 2, path optimisation: {r['optimised_return']:.5f} replayed "
+                     f"({r['optimised_waypoints']} waypoints, collision margin "
+                     f"{1000 * r['optimised_margin']:.2f} mm)")
+    if "methods_difference" in r:
+        lines.append(f"  reference (the better achievable return): {r['optimal_return']:.5f}; "
+                     f"the methods differ by {100 * r['methods_difference']:.3f} % "
+                     f"({'agree' if r['methods_agree'] else 'do NOT agree'} to 0.2 %)")
+    return lines
 
 
 def cached(task: Task, spec: Mapping[str, Any], cache_dir: Path,
            resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
     """The oracle for this exact task config, computed once and then read from the cache."""
-    key = task_key(spec, resolutions)
+    key = task_key(spec, resolutions, obstacles=task.blocked is not None)
     path = Path(cache_dir) / f"{task.name}-{key}.json"
     if path.exists():
         return json.loads(path.read_text())

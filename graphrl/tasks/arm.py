@@ -65,6 +65,10 @@ class ArmTaskParams:
     v_max: float                # rad/s, on the Euclidean norm of q̇
     max_episode_time: float
     oracle_grids: list[int]     # the oracle's 3-D grids (points on the longest side)
+    # the oracle's fast marching in a box around the optimised path: grid spacings (rad),
+    # coarse to fine, and the box's padding around the path (graphrl/oracle/study.py)
+    oracle_corridor: list[float]
+    oracle_corridor_pad: float
     kind: str = "arm3"
 
     def __post_init__(self) -> None:
@@ -82,7 +86,12 @@ class ArmTaskParams:
                                                                   strict=True)):
             raise ConfigError("", f"support={self.support} must exceed "
                                   f"neutral={self.neutral} > 0 on both axes")
-        positive(self, "body_mass", "v_max", "max_episode_time")
+        positive(self, "body_mass", "v_max", "max_episode_time", "oracle_corridor_pad")
+        spacings = self.oracle_corridor
+        if any(not h > 0 for h in spacings) or any(
+                b >= a for a, b in zip(spacings, spacings[1:], strict=False)):
+            raise ConfigError("oracle_corridor", f"={self.oracle_corridor} must be grid "
+                                                 "spacings > 0, strictly decreasing")
         positive(self, "stability_weight", allow_zero=True)
 
 
@@ -151,6 +160,60 @@ def collides(q: np.ndarray, body: ArmBody, lo: np.ndarray, hi: np.ndarray) -> np
     p = joint_positions(q, body)
     hits = segments_meet_rectangles(p[..., :-1, :], p[..., 1:, :], lo, hi)  # (..., 3, k)
     return np.any(hits, axis=(-2, -1))
+
+
+def _point_rectangle_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Signed distance of points p (..., 2) to rectangles (k, 2): negative inside; (..., k)."""
+    p = p[..., None, :]
+    outside = np.linalg.norm(np.maximum(np.maximum(lo - p, p - hi), 0.0), axis=-1)
+    depth = np.min(np.minimum(p - lo, hi - p), axis=-1)
+    return np.where(depth > 0, -depth, outside)
+
+
+def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of points p (..., k, 2) to segments a-b (..., 1, 2): shape (..., k)."""
+    d = b - a
+    t = np.clip(np.sum((p - a) * d, axis=-1) / np.maximum(np.sum(d * d, axis=-1), 1e-300),
+                0.0, 1.0)
+    return np.linalg.norm(p - (a + t[..., None] * d), axis=-1)
+
+
+# points per link where a link meets a rectangle: the depth is sampled there
+_DEPTH_SAMPLES = 16
+
+
+def clearance(q: np.ndarray, body: ArmBody, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Signed distance (m) of the arm to the nearest obstacle; q (..., 3) -> (...).
+
+    Positive: the distance between the nearest link and rectangle (an end point of the link
+    to the rectangle or a corner of the rectangle to the link, which is exact for a segment
+    and a convex polygon). Where a link meets a rectangle: minus the depth of the deepest of
+    `_DEPTH_SAMPLES` points along it (0 when it only touches), so that the value is
+    continuous and points out of the obstacle. For the oracle's path optimisation only.
+    """
+    q = np.asarray(q, dtype=float)
+    if len(lo) == 0:
+        return np.full(q.shape[:-1], np.inf)
+    p = joint_positions(q, body)
+    a, b = p[..., :-1, :], p[..., 1:, :]                                    # (..., 3, 2)
+    corners = np.stack([lo, np.column_stack([lo[:, 0], hi[:, 1]]), hi,
+                        np.column_stack([hi[:, 0], lo[:, 1]])], axis=1)     # (k, 4, 2)
+    ends = np.minimum(_point_rectangle_distance(a, lo, hi),
+                      _point_rectangle_distance(b, lo, hi))                 # (..., 3, k)
+    to_corner = _point_segment_distance(corners.reshape(-1, 2),
+                                        a[..., None, :], b[..., None, :])   # (..., 3, 4k)
+    apart = np.minimum(np.maximum(ends, 0.0),
+                       np.min(to_corner.reshape(to_corner.shape[:-1] + (len(lo), 4)),
+                              axis=-1))
+    meets = segments_meet_rectangles(a, b, lo, hi)                          # (..., 3, k)
+    if np.any(meets):
+        s = np.linspace(0.0, 1.0, _DEPTH_SAMPLES)[:, None]
+        am, bm = a[np.any(meets, axis=-1)], b[np.any(meets, axis=-1)]     # (j, 2)
+        along = am[:, None, :] + s * (bm - am)[:, None, :]                  # (j, n, 2)
+        depth = np.minimum(np.min(_point_rectangle_distance(along, lo, hi), axis=-2), 0.0)
+        inside = apart[np.any(meets, axis=-1)]
+        apart[np.any(meets, axis=-1)] = np.where(meets[np.any(meets, axis=-1)], depth, inside)
+    return np.min(apart, axis=(-2, -1))
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
@@ -273,6 +336,16 @@ class TipDisk(GoalRegion):
                 del recent[next(iter(recent))]
             recent[memo] = self._samples[key].query(x.reshape(-1, 3))[0].reshape(x.shape[:-1])
         return recent[memo].copy()
+
+    def reachable_without_collision(self, lo: np.ndarray, hi: np.ndarray) -> bool:
+        """Whether some configuration of the goal's sample (the tip on the boundary circle,
+        or at the centre, every hand angle, both elbows) is free of the rectangles [lo, hi]:
+        a configuration check only (whether the start can get there is the oracle's)."""
+        _, q, _ = self._boundary(0.0)
+        hand = np.linspace(-np.pi, np.pi, self.n_hand, endpoint=False)
+        centre = inverse_kinematics(np.asarray(self.center, float)[None, :], hand, self.body,
+                                    self.lo, self.hi)
+        return bool(not np.all(collides(np.vstack([q, centre]), self.body, lo, hi)))
 
     def distance(self, x: np.ndarray) -> np.ndarray:
         _, _, spacing = self._boundary(0.0)

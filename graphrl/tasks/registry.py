@@ -16,6 +16,7 @@ from graphrl.tasks.arm import (
     ArmWorld,
     Rectangles,
     TipDisk,
+    clearance,
     collides,
     stability_cost_rate,
 )
@@ -39,8 +40,13 @@ class Task:
     make_world: Callable[[np.random.Generator], HiddenEnvironment]
     cost_rate: Callable[[np.ndarray], np.ndarray]  # hidden: for the oracle only
     blocked: Callable[[np.ndarray], np.ndarray] | None = None  # hidden: for the oracle only
+    # signed distance to the nearest obstacle (negative inside); hidden: for the oracle only
+    clearance: Callable[[np.ndarray], np.ndarray] | None = None
     # the oracle's grids (points on the longest side), from the task's `oracle_grids`
     oracle_resolutions: tuple[int, ...] = ()
+    # the oracle's grid spacings in a box around the optimised path, and the box's padding
+    oracle_corridor: tuple[float, ...] = ()
+    oracle_corridor_pad: float = 0.2
 
     def environment(self, rng: np.random.Generator) -> EnvironmentInterface:
         return EnvironmentInterface(self.make_world(rng))
@@ -108,6 +114,10 @@ def build_arm(p: ArmTaskParams, controller: ControllerParams, variant: VariantPa
         goal.distance(start)  # builds the inverse-kinematics sample once
     except ValueError as err:
         raise ConfigError("task.goal", str(err)) from None
+    if not goal.reachable_without_collision(obstacles.lo, obstacles.hi):
+        raise ConfigError("task.goal", f"center={p.goal.center}, radius={p.goal.radius}: "
+                                       "every arm configuration with the tip in the goal "
+                                       "disk meets an obstacle")
     prior = Prior(lo=lo, hi=hi, start=start, goal=goal, v_max=p.v_max,
                   controller=controller.controller(p.v_max),
                   optimistic_value=_optimistic(goal.distance, p.v_max, variant.known_goal),
@@ -123,7 +133,11 @@ def build_arm(p: ArmTaskParams, controller: ControllerParams, variant: VariantPa
                 cost_rate=lambda q: stability_cost_rate(q, body, neutral, support,
                                                         p.stability_weight),
                 blocked=lambda q: collides(q, body, obstacles.lo, obstacles.hi),
-                oracle_resolutions=tuple(p.oracle_grids))
+                clearance=((lambda q: clearance(q, body, obstacles.lo, obstacles.hi))
+                           if len(obstacles.lo) else None),
+                oracle_resolutions=tuple(p.oracle_grids),
+                oracle_corridor=tuple(float(h) for h in p.oracle_corridor),
+                oracle_corridor_pad=float(p.oracle_corridor_pad))
 
 
 @dataclass(frozen=True)

@@ -34,3 +34,9 @@ max_episode_time: 30.0
 # The oracle's 3-D grids (points on the longest side): the finest a full grid allows on
 # this machine; README (arm3) gives the refinement they reach.
 oracle_grids: [161, 241, 321]
+# ... which converge only at first order here (staircased obstacles narrow the passage), so
+# the oracle also solves a box around the optimised path (padded by 0.2 rad on every side),
+# on grids of spacing 0.01, 0.01/√2 and 0.005 rad (the last about 11 M nodes), and
+# extrapolates them (README, arm3: both oracle methods)
+oracle_corridor: [0.01, 0.007071, 0.005]
+oracle_corridor_pad: 0.2
