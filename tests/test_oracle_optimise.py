@@ -49,7 +49,7 @@ def test_around_a_wall_gives_the_taut_string():
              + np.linalg.norm(GOAL - corner_b) - RADIUS)
     over = np.array([START, [0.45, 0.8], [0.55, 0.8], GOAL])  # a feasible detour above
     opt = optimise_path(over, ones, wall_clearance, goal_sd, LO, HI, 1.0, margin=1e-3,
-                        check_spacing=0.002, first_waypoints=12, rounds=1)
+                        check_spacing=0.002, first_waypoints=12, rounds=2)
     # feasible at the world's resolution, the end in the goal, within the margin's detour
     blocked = lambda p: wall_clearance(p) <= 0  # noqa: E731
     w = opt.waypoints

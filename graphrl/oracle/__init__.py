@@ -101,27 +101,31 @@ def replay(task: Task, w: np.ndarray) -> float:
         raise ValueError("the path does not begin at the start")
     env = task.environment(np.random.default_rng(0))  # deterministic tasks: unused
     out = rollout(WaypointPolicy(w), env, task.prior, task.max_episode_time)
-    reached = np.asarray(out.states[1:])
+    n = min(len(out.states) - 1, len(w) - 1)
     # every waypoint reached exactly (no contact stopped the arm), up to where the goal was
-    exact = np.allclose(reached, w[1:len(reached) + 1], atol=REPLAY_ATOL)
+    exact = np.allclose(np.asarray(out.states[1:n + 1]), w[1:n + 1], atol=REPLAY_ATOL)
     return out.ret if (out.reached_goal and exact) else float("-inf")
 
 
-def optimised_return(task: Task, path: np.ndarray) -> dict[str, Any]:
-    """Method 2: the continuous optimum near `path`, replayed (graphrl.oracle.optimise)."""
+def optimised_return(task: Task, *paths: np.ndarray) -> dict[str, Any]:
+    """Method 2: the continuous optimum near the first of `paths` it can optimise, replayed
+    (graphrl.oracle.optimise); each path with a growing collision margin."""
     prior = task.prior
     out: dict[str, Any] = {"optimised_return": float("-inf")}
-    for margin in OPTIMISE_MARGINS:
-        opt = optimise_path(path, task.cost_rate, task.clearance, prior.goal.signed_distance,
-                            prior.lo, prior.hi, prior.v_max, margin=margin,
-                            first_waypoints=OPTIMISE_FIRST_WAYPOINTS, rounds=OPTIMISE_ROUNDS)
-        ret = replay(task, opt.waypoints)
-        out = {"optimised_return": ret, "optimised_cost": opt.cost,
-               "optimised_margin": margin, "optimised_waypoints": len(opt.waypoints),
-               "optimised_rounds": [list(h) for h in opt.history],
-               "optimised_path": opt.waypoints.tolist()}
-        if np.isfinite(ret):
-            break
+    for path in paths:
+        for margin in OPTIMISE_MARGINS:
+            opt = optimise_path(path, task.cost_rate, task.clearance,
+                                prior.goal.signed_distance, prior.lo, prior.hi, prior.v_max,
+                                margin=margin, first_waypoints=OPTIMISE_FIRST_WAYPOINTS,
+                                rounds=OPTIMISE_ROUNDS,
+                                min_length=2 * prior.controller.delta)
+            ret = replay(task, opt.waypoints) if opt.feasible else float("-inf")
+            out = {"optimised_return": ret, "optimised_cost": opt.cost,
+                   "optimised_margin": margin, "optimised_waypoints": len(opt.waypoints),
+                   "optimised_rounds": [list(h) for h in opt.history],
+                   "optimised_path": opt.waypoints.tolist()}
+            if np.isfinite(ret):
+                return out
     return out
 
 
@@ -172,11 +176,14 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
         grid_path = np.vstack([prior.start, descend(finest["T"], finest["axes"],
                                                     prior.start)])
         del finest["T"]
-        result |= optimised_return(task, refined if np.isfinite(path_return) else grid_path)
+        result |= optimised_return(task, *((refined, grid_path) if np.isfinite(path_return)
+                                           else (grid_path,)))
         if task.oracle_corridor:
             # method 1 again, finer: fast marching in a box around the best path found
             best = (result["optimised_path"] if result["optimised_return"] >= path_return
                     else refined)
+            if not np.isfinite(max(result["optimised_return"], path_return)):
+                best = grid_path  # neither path replays: the box around the grid's
             rows = subbox_study(task, np.asarray(best), task.oracle_corridor,
                                 pad=task.oracle_corridor_pad)
             result |= {"corridor": rows, "corridor_richardson": richardson(

@@ -53,7 +53,10 @@ GOAL_MARGIN = 1e-6
 # finite-difference step (in the space's own units) and SLSQP's stopping tolerance
 FD_STEP = 1e-7
 FTOL = 1e-10
-MAX_ITER = 400
+MAX_ITER = 300
+# a solution counts as feasible when no constraint is violated by more than this (m, or
+# the goal's signed distance): well inside the collision and goal margins
+FEASIBILITY_TOL = 1e-7
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,40 @@ def resample_evenly(path: np.ndarray, n: int) -> np.ndarray:
     return np.column_stack([np.interp(t, s, path[:, k]) for k in range(path.shape[1])])
 
 
+def pulled_taut(path: np.ndarray, clearance: PointFn | None, margin: float,
+                spacing: float) -> np.ndarray:
+    """A feasible polyline through some of the path's own vertices: from each kept vertex,
+    straight to the farthest later vertex whose segment keeps `margin` (checked every
+    `spacing`); the next vertex when none does."""
+    path = np.asarray(path, dtype=float)
+    if clearance is None:
+        return path[[0, -1]]
+
+    def clear(a: np.ndarray, b: np.ndarray) -> bool:
+        n = max(2, int(np.ceil(np.linalg.norm(b - a) / spacing)) + 1)
+        pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+        return bool(np.all(np.asarray(clearance(pts), float) >= margin))
+
+    keep, i = [0], 0
+    while i < len(path) - 1:
+        j = next((j for j in range(len(path) - 1, i + 1, -1) if clear(path[i], path[j])),
+                 i + 1)
+        keep.append(j)
+        i = j
+    return path[keep]
+
+
+def subdivide(path: np.ndarray, n: int) -> np.ndarray:
+    """About n points: each segment cut into pieces in proportion to its length (at least
+    one), the polyline itself unchanged."""
+    a, b = path[:-1], path[1:]
+    length = np.linalg.norm(b - a, axis=1)
+    pieces = np.maximum(1, np.rint(length / max(length.sum(), 1e-300) * (n - 1))).astype(int)
+    parts = [a[i] + np.linspace(0, 1, k, endpoint=False)[:, None] * (b[i] - a[i])
+             for i, k in enumerate(pieces)]
+    return np.vstack([*parts, path[-1:]])
+
+
 class _Problem:
     """Objective, constraints and their Jacobians for waypoints w[1:] (w[0] fixed)."""
 
@@ -93,6 +130,7 @@ class _Problem:
         self.s_check = np.arange(m_check) / m_check  # the collision checks (s < 1)
         self.keep = np.arange((n - 1) * m_check)  # which of them are constraints
         self.max_length = np.inf  # the longest a segment may grow (its checks' spacing)
+        self.min_length = 0.0     # ... and the shortest it may shrink to
 
     def waypoints(self, z: np.ndarray) -> np.ndarray:
         return np.vstack([self.start, z.reshape(self.n - 1, self.dim)])
@@ -120,10 +158,11 @@ class _Problem:
             return end_goal
         pts = self.check_points(w)[self.keep]
         c = np.asarray(self.clearance(pts), float) - self.margin
-        # no segment may outgrow its check points' spacing
-        room = self.max_length - np.linalg.norm(w[1:] - w[:-1], axis=1)
+        # no segment may outgrow its check points' spacing, nor shrink below min_length
+        length = np.linalg.norm(w[1:] - w[:-1], axis=1)
         end = np.asarray(self.clearance(w[-1:]), float).reshape(1) - self.margin
-        return np.concatenate([c, room, end, end_goal])
+        return np.concatenate([c, self.max_length - length, length - self.min_length, end,
+                               end_goal])
 
     # -- the functions SLSQP calls -----------------------------------------------------
     def fun(self, z: np.ndarray) -> float:
@@ -161,7 +200,8 @@ class _Problem:
         last = self.n - 1
         if self.clearance is not None:
             # a check point of segment j, and its length, move with waypoints j and j + 1
-            seg = np.concatenate([self.keep // self.m, np.arange(self.n - 1)])
+            seg = np.concatenate([self.keep // self.m, np.arange(self.n - 1),
+                                  np.arange(self.n - 1)])
             rows = np.arange(len(seg))
         for k, moved, idx in self._colour_moves(z, h):
             d = (self.constraint_values(moved) - base) / h
@@ -180,20 +220,25 @@ def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | Non
                   goal_signed_distance: PointFn, lo: Sequence[float], hi: Sequence[float],
                   v_max: float, *, margin: float = MARGIN, check_spacing: float = CHECK_SPACING,
                   first_waypoints: int = FIRST_WAYPOINTS, rounds: int = ROUNDS,
+                  min_length: float = 0.0,
                   samples_per_segment: int = SAMPLES_PER_SEGMENT,
                   max_iter: int = MAX_ITER) -> OptimisedPath:
     """Locally optimal polyline from `path` (its first point is the fixed start).
 
     `clearance(points)` is the signed distance to the nearest obstacle (negative inside,
-    `None` without obstacles); `goal_signed_distance` is negative inside the goal.
+    `None` without obstacles); `goal_signed_distance` is negative inside the goal. With
+    obstacles no segment may become shorter than `min_length` (a controller that counts a
+    target within δ as reached needs waypoints more than δ apart).
     """
     w = np.asarray(path, dtype=float)
     start = w[0].copy()
     lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
     history, iterations, feasible, cost = [], 0, False, float("inf")
+    previous = w
     for r in range(int(rounds)):
-        if r == 0:
-            w = resample_evenly(w, int(first_waypoints))
+        if r == 0:  # a feasible start: the path pulled taut through its own vertices
+            w = subdivide(pulled_taut(w, clearance, margin, check_spacing),
+                          int(first_waypoints))
         else:  # the same polyline with its segments halved: a feasible start
             halves = np.column_stack([w[:-1], (w[:-1] + w[1:]) / 2])
             w = np.vstack([halves.reshape(-1, w.shape[1]), w[-1:]])
@@ -203,6 +248,8 @@ def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | Non
                         lambda p: -np.asarray(goal_signed_distance(p), float) - GOAL_MARGIN,
                         v_max, margin, samples_per_segment, m_check)
         prob.max_length = m_check * check_spacing
+        prob.min_length = min(float(min_length), float(np.min(np.linalg.norm(np.diff(w, axis=0),
+                                                                             axis=1))))
         if clearance is not None:
             prob.keep = np.flatnonzero(np.asarray(clearance(prob.check_points(w)), float)
                                        < NEAR)
@@ -223,7 +270,11 @@ def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | Non
                 break
             prob.keep = np.arange(len(every))  # a left-out point came near: all of them
         w = prob.waypoints(z)
-        cost = prob.fun(z)
-        feasible = bool(np.all(prob.cons(z) >= -1e-9))
+        if not np.all(prob.cons(z) >= -FEASIBILITY_TOL):
+            if r > 0:  # a finer round that failed: the last round's solution stands
+                w = previous
+                break
+            return OptimisedPath(w, prob.fun(z), False, iterations, tuple(history))
+        cost, feasible, previous = prob.fun(z), True, w
         history.append((len(w), cost))
     return OptimisedPath(w, cost, feasible, iterations, tuple(history))
