@@ -115,6 +115,18 @@ def subdivide(path: np.ndarray, n: int) -> np.ndarray:
     return np.vstack([*parts, path[-1:]])
 
 
+def spaced(path: np.ndarray, min_length: float) -> np.ndarray:
+    """The path without the vertices closer than `min_length` to the last one kept (the
+    end is kept, in place of a kept vertex too close to it)."""
+    keep = [0]
+    for i in range(1, len(path) - 1):
+        if np.linalg.norm(path[i] - path[keep[-1]]) >= min_length:
+            keep.append(i)
+    if len(keep) > 1 and np.linalg.norm(path[-1] - path[keep[-1]]) < min_length:
+        keep.pop()
+    return path[[*keep, len(path) - 1]]
+
+
 class _Problem:
     """Objective, constraints and their Jacobians for waypoints w[1:] (w[0] fixed)."""
 
@@ -237,8 +249,8 @@ def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | Non
     previous = w
     for r in range(int(rounds)):
         if r == 0:  # a feasible start: the path pulled taut through its own vertices
-            w = subdivide(pulled_taut(w, clearance, margin, check_spacing),
-                          int(first_waypoints))
+            w = spaced(subdivide(pulled_taut(w, clearance, margin, check_spacing),
+                                 int(first_waypoints)), min_length)
         else:  # the same polyline with its segments halved: a feasible start
             halves = np.column_stack([w[:-1], (w[:-1] + w[1:]) / 2])
             w = np.vstack([halves.reshape(-1, w.shape[1]), w[-1:]])
@@ -248,8 +260,8 @@ def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | Non
                         lambda p: -np.asarray(goal_signed_distance(p), float) - GOAL_MARGIN,
                         v_max, margin, samples_per_segment, m_check)
         prob.max_length = m_check * check_spacing
-        prob.min_length = min(float(min_length), float(np.min(np.linalg.norm(np.diff(w, axis=0),
-                                                                             axis=1))))
+        prob.min_length = min(float(min_length),
+                              float(np.min(np.linalg.norm(np.diff(w, axis=0), axis=1))))
         if clearance is not None:
             prob.keep = np.flatnonzero(np.asarray(clearance(prob.check_points(w)), float)
                                        < NEAR)

@@ -74,7 +74,7 @@ def richardson(spacings: Sequence[float], values: Sequence[float]) -> dict[str, 
         return {}
     (h1, h2, h3), (v1, v2, v3) = spacings[-3:], values[-3:]
     r = h1 / h2
-    if not np.isclose(h2 / h3, r, rtol=1e-6) or (v1 - v2) * (v2 - v3) <= 0:
+    if not np.isclose(h2 / h3, r, rtol=1e-3) or (v1 - v2) * (v2 - v3) <= 0:
         return {"ratio": float(r)}
     order = float(np.log((v1 - v2) / (v2 - v3)) / np.log(r))
     return {"ratio": float(r), "order": order,
