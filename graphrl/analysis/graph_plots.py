@@ -14,7 +14,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
-from graphrl.analysis.plots import STYLE, save_figure
+from graphrl.analysis.plots import STYLE, save_png_pdf
 from graphrl.analysis.results import read_json, read_parquet
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 
@@ -123,8 +123,5 @@ def write_graph_figure(task, run_dir: Path, out: Path, name: str,
             fig = arm_figure(task, run_dir, title)
         else:
             fig = graph_figure(task, run_dir, title)
-        for ext in ("png", "pdf"):
-            path = Path(out) / f"{name}.{ext}"
-            save_figure(fig, path)
-            written.append(path)
+        written += save_png_pdf(fig, out, name)
     return written

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from matplotlib import rc_context
 
-from graphrl.analysis.plots import STYLE, _figure, save_figure
+from graphrl.analysis.plots import STYLE, _figure, save_png_pdf
 from graphrl.analysis.results import gap_percent_of
 from graphrl.planners_known_map import KNOWN_MAP
 
@@ -133,11 +133,7 @@ def write_known_map(runs: pd.DataFrame, out: Path, name: str,
                     title: str | None = None) -> list[Path]:
     written = []
     with rc_context(STYLE):
-        fig = known_map_figure(runs, title)
-        for ext in ("png", "pdf"):
-            path = Path(out) / f"{name}.{ext}"
-            save_figure(fig, path)
-            written.append(path)
+        written += save_png_pdf(known_map_figure(runs, title), out, name)
     return written
 
 

@@ -154,7 +154,7 @@ def write_placement_figure(df: pd.DataFrame, uniform: dict[str, dict[str, float]
     and share, the box's area share dotted."""
     from matplotlib import rc_context
 
-    from graphrl.analysis.plots import STYLE, _figure, save_figure
+    from graphrl.analysis.plots import STYLE, _figure, save_png_pdf
 
     tasks = sorted(df.task.unique())
     kinds = (("near_route", "near route", "-"), ("in_puddle", "in puddles", "--"),
@@ -180,8 +180,5 @@ def write_placement_figure(df: pd.DataFrame, uniform: dict[str, dict[str, float]
             ax.set_title(f"{task} (grey: share of the box's area)")
             ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=2, frameon=False,
                       handlelength=2.0)
-        for ext in ("png", "pdf"):
-            path = Path(out) / f"{name}.{ext}"
-            save_figure(fig, path)
-            written.append(path)
+        written += save_png_pdf(fig, out, name)
     return written

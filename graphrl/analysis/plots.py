@@ -85,6 +85,14 @@ def save_figure(fig: Figure, path: Path) -> None:
     _atomic(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI, metadata=metadata))
 
 
+def save_png_pdf(fig: Figure, out: Path, stem: str) -> list[Path]:
+    """`save_figure` as OUT/STEM.png and OUT/STEM.pdf; returns both paths."""
+    paths = [Path(out) / f"{stem}.{ext}" for ext in ("png", "pdf")]
+    for path in paths:
+        save_figure(fig, path)
+    return paths
+
+
 def _figure(n_tasks: int) -> tuple[Figure, list]:
     fig = Figure(figsize=(COLUMN[0] * n_tasks, COLUMN[1]), layout="constrained")
     FigureCanvasAgg(fig)
@@ -221,9 +229,5 @@ def write_figures(runs: pd.DataFrame, out: Path, name: str,
     written = []
     with rc_context(STYLE):
         for stem, make in ((name, curves_figure), (f"{name}_gap", gap_figure)):
-            fig = make(curves, title)
-            for ext in ("png", "pdf"):
-                path = Path(out) / f"{stem}.{ext}"
-                save_figure(fig, path)
-                written.append(path)
+            written += save_png_pdf(make(curves, title), out, stem)
     return written

@@ -618,7 +618,7 @@ def gaps(
 
     from graphrl.analysis import gap_split as gs
     from graphrl.analysis.gap_split import GAP_SCHEMA
-    from graphrl.analysis.plots import save_figure
+    from graphrl.analysis.plots import save_png_pdf
     from graphrl.analysis.results import read_json, read_parquet, write_table, write_text
     from graphrl.app.main import build_run_task, load_run
     from graphrl.params import ConfigError
@@ -674,10 +674,7 @@ def gaps(
                 out / f"{name}.parquet")
     written = []
     if drawn:
-        fig = gs.gap_split_figure(drawn)
-        for ext in ("png", "pdf"):
-            save_figure(fig, out / f"{name}.{ext}")
-            written.append(f"{name}.{ext}")
+        written = [p.name for p in save_png_pdf(gs.gap_split_figure(drawn), out, name)]
     typer.echo(markdown)
     typer.echo(f"\nwrote {out / name}_summary.md, .parquet" +
                "".join(f", {w}" for w in written))
