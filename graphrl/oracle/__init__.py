@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -208,7 +209,10 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
         "resolutions": list(resolutions),
     }
     if task.blocked is not None and finest:
+        log = logging.getLogger("graphrl.oracle")
+        log.info("oracle: refining the finest grid's path in continuous space")
         path_return, refined = refined_return(task, finest["T"], finest["axes"])
+        log.info("oracle: method 2, path optimisation (SLSQP) from that path")
         result |= {"refined_return": path_return, "refined_waypoints": len(refined)}
         # method 2 starts from the refined path when it is feasible (else from the grid's)
         grid_path = np.vstack([prior.start, descend(finest["T"], finest["axes"],
@@ -217,6 +221,8 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
         result |= optimised_return(task, *((refined, grid_path) if np.isfinite(path_return)
                                            else (grid_path,)))
         if task.oracle_corridor:
+            log.info("oracle: fast marching in a corridor box, %d spacings",
+                     len(task.oracle_corridor))
             # method 1 again, finer: fast marching in a box around the best path found
             best = (result["optimised_path"] if result["optimised_return"] >= path_return
                     else refined)

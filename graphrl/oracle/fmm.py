@@ -31,6 +31,8 @@ dimension scikit-fmm supports) work the same way.
 from __future__ import annotations
 
 import itertools
+import logging
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -247,8 +249,12 @@ def oracle_return(
         return OracleSolution(0.0, shapes[-1], 0.0, zeros, shapes)
 
     times = []
-    for shp in shapes:
+    log = logging.getLogger("graphrl.oracle")  # a long solve says where it is
+    for k, shp in enumerate(shapes):
+        t0 = time.perf_counter()
         T, axes = solve_time_to_goal(cost_rate, goal_signed_distance, lo_a, hi_a, shp, blocked)
+        log.info("oracle: fast marching, grid %d of %d (%s) solved in %.1f s", k + 1,
+                 len(shapes), "x".join(map(str, shp)), time.perf_counter() - t0)
         try:
             times.append(interpolate(T, axes, x0))
         except ValueError as exc:
