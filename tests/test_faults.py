@@ -531,3 +531,22 @@ def test_killed_sweep_rerun_gives_the_same_tables(tmp_path):
     del strip
     assert [line.rsplit("|", 2)[0] for line in sa.splitlines()] == \
         [line.rsplit("|", 2)[0] for line in sb.splitlines()]
+
+
+def test_an_interrupt_inside_compiled_code_stays_an_interrupt():
+    """Ctrl-C landing inside a numba call surfaces as SystemError caused by the interrupt;
+    the run must still stop as interrupted (seen once in CI), and other SystemErrors pass."""
+    from graphrl.app.main import interrupt_unwrapped
+
+    def compiled_call_interrupted():
+        try:
+            raise KeyboardInterrupt("SIGINT")
+        except KeyboardInterrupt as err:
+            raise SystemError("CPUDispatcher returned a result with an exception set") from err
+
+    with pytest.raises(KeyboardInterrupt):
+        with interrupt_unwrapped():
+            compiled_call_interrupted()
+    with pytest.raises(SystemError):
+        with interrupt_unwrapped():
+            raise SystemError("something else")

@@ -70,7 +70,13 @@ def path_table(paths) -> pa.Table:
 
 
 def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParams):
-    from graphrl.app.main import Interrupted, TrainSummary, optimal_return, oracle_warning
+    from graphrl.app.main import (
+        Interrupted,
+        TrainSummary,
+        interrupt_unwrapped,
+        optimal_return,
+        oracle_warning,
+    )
 
     require_ompl(params.name)
     from graphrl.planners_known_map.ompl_planner import OMPLPlanner
@@ -94,7 +100,8 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
     except ValueError as err:
         raise ConfigError("agent", f"={params.name}: {err}") from None
     try:
-        paths = planner.plan(params.planning_times)
+        with interrupt_unwrapped():
+            paths = planner.plan(params.planning_times)
     except KeyboardInterrupt:
         write_json({"status": INTERRUPTED, "seed": seed, "config": plain(cfg),
                     "known_map": True, "training_time": 0.0, "episodes": 0},

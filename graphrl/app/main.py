@@ -217,6 +217,20 @@ def interrupts() -> Iterator[None]:
             signal.signal(s, h)
 
 
+@contextlib.contextmanager
+def interrupt_unwrapped() -> Iterator[None]:
+    """An interrupt that lands inside a compiled (numba) call surfaces as a SystemError
+    ("... returned a result with an exception set") caused by the KeyboardInterrupt:
+    re-raise the interrupt itself, so the run stops as interrupted, not as failed."""
+    try:
+        yield
+    except SystemError as err:
+        cause = err.__cause__ or err.__context__
+        if isinstance(cause, KeyboardInterrupt):
+            raise KeyboardInterrupt(*cause.args) from None
+        raise
+
+
 @dataclass
 class TrainSummary:
     run_dir: Path
@@ -310,11 +324,10 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
                         "return": path.ret, "reached_goal": path.reached_goal},
                        out / "snapshots" / name / "snapshot.json")
 
-        result = train(task, agent, budget, seed, run_rng, oracle["optimal_return"], label,
-                       on_eval=on_eval,
-                       on_episode=lambda: bar.update(agent),
-                       snapshot_times=list(snaps.times),
-                       on_snapshot=save_snapshot)
+        with interrupt_unwrapped():
+            result = train(task, agent, budget, seed, run_rng, oracle["optimal_return"],
+                           label, on_eval=on_eval, on_episode=lambda: bar.update(agent),
+                           snapshot_times=list(snaps.times), on_snapshot=save_snapshot)
     except KeyboardInterrupt:
         bar.close()
         wall = time.perf_counter() - wall0
