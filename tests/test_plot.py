@@ -204,3 +204,25 @@ def test_bootstrap_is_scipys_and_one_seed_has_no_interval():
     table = summary_markdown(agent_summary(runs))
     row = table.splitlines()[2]
     assert "±" not in row and "[" not in row and "| -1.3000 |" in row
+
+
+def test_reference_line_says_what_the_reference_is(tmp_path):
+    """The optimum's legend entry names the oracle's kind stored in run.json; runs from
+    before it was stored say "oracle"."""
+    from graphrl.analysis.plots import agent_curves
+    from graphrl.oracle import reference_label
+
+    arm = {"methods_difference": 0.00078, "optimised_return": -1.333, "refined_return": -1.34}
+    assert reference_label(arm) == ("best achievable: path optimisation, replayed; fast "
+                                    "marching within 0.08 %")
+    assert reference_label({"converged": True}) == "fast marching, converged"
+    assert reference_label({"converged": False}) == "fast marching, NOT converged"
+    write_run(tmp_path / "a", "graph", 0, [0, 10], [-20, -1.3], 1.0)
+    write_run(tmp_path / "b", "graph", 1, [0, 10], [-20, -1.4], 1.0)
+    meta = json.loads((tmp_path / "b" / "run.json").read_text())
+    meta["oracle"] = {"reference": reference_label(arm)}
+    (tmp_path / "b" / "run.json").write_text(json.dumps(meta))
+    kinds = {c["optimal_kind"] for c in agent_curves(collect_runs([tmp_path / "b"]))}
+    assert kinds == {reference_label(arm)}
+    kinds = {c["optimal_kind"] for c in agent_curves(collect_runs([tmp_path / "a"]))}
+    assert kinds == {"oracle"}

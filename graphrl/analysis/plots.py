@@ -73,7 +73,9 @@ def agent_curves(runs: pd.DataFrame, statistic: str = "mean") -> list[dict]:
         curves.append({"task": task, "agent": agent, "n": len(per), "grid": grid, "runs": ys,
                        "statistic": statistic,
                        "mean": mean, "lo": lo, "hi": hi,
-                       "optimal": float(group.optimal_return.median())})
+                       "optimal": float(group.optimal_return.median()),
+                       "optimal_kind": (str(group.optimal_kind.iloc[0])
+                                        if "optimal_kind" in group else "oracle")})
     return curves
 
 
@@ -151,8 +153,9 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
                            label=f"optimal return ({c['agent']})")
         t_max = max(c["grid"][-1] for c in cs)
         if shared:
+            kinds = sorted({c.get("optimal_kind", "oracle") for c in cs})
             ax.axhline(opt, color="black", linestyle="--", linewidth=0.8,
-                       label="optimal return (oracle)")
+                       label=f"optimal return ({'; '.join(kinds)})")
         ax.set_xlim(0, t_max)
         lowest = min(float(_finite(c["lo"], c["mean"]).min()) for c in cs)
         if opt < 0:

@@ -91,6 +91,8 @@ def load_run_frame(run_dir: Path, include_unfinished: bool = False) -> pd.DataFr
     else:
         converged = float(oracle.get("refinement_difference", 0.0)) <= ORACLE_TOLERANCE
     df["oracle_converged"] = converged
+    # what the reference is (runs from before it was stored: "oracle")
+    df["optimal_kind"] = str(oracle.get("reference", "oracle"))
     df["run_status"] = status
     df.attrs["config"] = config
     return df

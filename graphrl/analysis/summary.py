@@ -76,6 +76,7 @@ def per_run(runs: pd.DataFrame) -> pd.DataFrame:
             row[f"time_to_{_pct(g)}"] = first_time(run, g)
         row.update({"n_nodes": int(last["n_nodes"]), "wall_time": float(last["run_wall_time"]),
                     "oracle_converged": bool(last.get("oracle_converged", True)),
+                    "optimal_kind": str(last.get("optimal_kind", "oracle")),
                     "run_dir": run_dir})
         rows.append(row)
     return pd.DataFrame(rows).sort_values(["task", "agent", "seed"]).reset_index(drop=True)
@@ -103,6 +104,10 @@ def _optima_note(table: pd.DataFrame) -> str:
     for task in sorted(per_task):
         mine = [p for p in parts if p[0] == task]
         mark = "" if all(p[3] for p in mine) else " (oracle NOT converged)"
+        kinds = (sorted(set(table.loc[table.task == task, "optimal_kind"]) - {"oracle"})
+                 if "optimal_kind" in table else [])
+        if kinds:  # what the reference is, where the runs stored it
+            mark += f" ({'; '.join(kinds)})"
         if len(per_task[task]) == 1:
             out.append(f"{task} {mine[0][2]:.4f}{mark}")
         else:

@@ -278,6 +278,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
         print(warning, file=sys.stderr)
     oracle_meta = {k: oracle[k] for k in ("optimal_return", "grid_size", "refinement_difference")}
     oracle_meta["converged"] = bool(oracle.get("converged", True))
+    oracle_meta["reference"] = oracle_lib.reference_label(oracle)
     budget = config.budget(cfg)
     variant = config.variant_params(cfg).name
     # one curve per agent preset and variant: "graph", "graph+noise", ...

@@ -263,6 +263,18 @@ def agreement(result: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+def reference_label(r: Mapping[str, Any]) -> str:
+    """What the reference return is, in a few words (the figures' legends say it)."""
+    if "methods_difference" in r:
+        better = ("path optimisation" if r.get("optimised_return", float("-inf"))
+                  >= r.get("refined_return", float("-inf")) else "refined grid path")
+        return (f"best achievable: {better}, replayed; fast marching within "
+                f"{100 * r['methods_difference']:.2f} %")
+    if r.get("converged", True):
+        return "fast marching, converged"
+    return "fast marching, NOT converged"
+
+
 def method_lines(r: Mapping[str, Any]) -> list[str]:
     """What `graphrl oracle` prints about the two methods of a task with obstacles."""
     if "fmm_return" not in r:

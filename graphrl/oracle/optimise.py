@@ -22,13 +22,14 @@ an independent check of the grid values, and an achievable return once replayed.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize
 
 from graphrl.oracle.fmm import PointFn
+from graphrl.oracle.progress import Every
 
 # the coarse-to-fine rounds: waypoints in the first (start and end included), then each
 # round puts a waypoint at the middle of every segment of the last round's solution
@@ -228,6 +229,17 @@ class _Problem:
         return J[:, 1:, :].reshape(len(base), -1)
 
 
+def _progress(fun: Callable[[np.ndarray], float], stage: str) -> Callable[[np.ndarray], None]:
+    """SLSQP's per-iteration callback: a log line every few seconds on a long solve."""
+    every, count = Every(), [0]
+
+    def step(z: np.ndarray) -> None:
+        count[0] += 1
+        every("oracle: path optimisation, %s, iteration %d, cost %.5f", stage, count[0],
+              fun(z))
+    return step
+
+
 def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | None,
                   goal_signed_distance: PointFn, lo: Sequence[float], hi: Sequence[float],
                   v_max: float, *, margin: float = MARGIN, check_spacing: float = CHECK_SPACING,
@@ -267,11 +279,12 @@ def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | Non
                                        < NEAR)
         bounds = list(zip(np.tile(lo_a, len(w) - 1), np.tile(hi_a, len(w) - 1), strict=True))
         z0 = w[1:].reshape(-1)
+        step = _progress(prob.fun, f"round {r + 1} of {rounds} ({len(w)} waypoints)")
         for _ in range(2):
             res = minimize(prob.fun, z0, jac=prob.jac, method="SLSQP", bounds=bounds,
                            constraints=[{"type": "ineq", "fun": prob.cons,
                                          "jac": prob.cons_jac}],
-                           options={"maxiter": int(max_iter), "ftol": FTOL})
+                           options={"maxiter": int(max_iter), "ftol": FTOL}, callback=step)
             iterations += int(res.nit)
             z = np.clip(res.x, np.tile(lo_a, len(w) - 1), np.tile(hi_a, len(w) - 1))
             if clearance is None:

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from graphrl.oracle.fmm import PointFn
+from graphrl.oracle.progress import Every
 
 # `refine`'s move sizes: every `ADAPT_EVERY` sweeps, the step shrinks by `SHRINK` when
 # fewer than `MIN_ACCEPT_RATE` of the proposals were accepted (moves that large mostly
@@ -103,7 +104,10 @@ def refine(path: np.ndarray, cost_rate: PointFn, blocked: PointFn | None,
     if not np.all(np.isfinite(cost)):
         raise ValueError("the initial path collides")
     accepted = 0
+    progress = Every()
     for sweep in range(sweeps):
+        progress("oracle: refining, sweep %d of %d, cost %.5f", sweep, sweeps,
+                 float(np.sum(cost)))
         idx = np.arange(1 + sweep % 2, n, 2)
         inner = idx < n - 1
         move = rng.normal(0.0, step, (len(idx), w.shape[1]))

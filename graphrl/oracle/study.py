@@ -21,6 +21,7 @@ import numpy as np
 
 from graphrl.oracle.fmm import interpolate, solve_time_to_goal
 from graphrl.oracle.path import descend
+from graphrl.oracle.progress import log
 
 
 def corridor_box(path: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -64,6 +65,8 @@ def subbox_study(task: Any, path: np.ndarray, spacings: Sequence[float],
         rows.append({"spacing": float(h), "shape": list(shape), "return": -value,
                      "box_lo": low.tolist(), "box_hi": top.tolist(),
                      "path_to_box_face": wall, "seconds": time.perf_counter() - t0})
+        log.info("oracle: corridor grid %d of %d (h = %g, %s) solved in %.1f s", len(rows),
+                 len(spacings), h, "x".join(map(str, shape)), rows[-1]["seconds"])
         del T, axes
     return rows
 
