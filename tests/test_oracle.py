@@ -286,3 +286,19 @@ def test_interpolate_linear_exact_and_obstacle_corners():
         interpolate(T_all, axes, (0.1, 0.1))
     with pytest.raises(ValueError, match="outside the grid"):
         interpolate(T, axes, (1.5, 0.1))
+
+
+def test_obstacle_oracle_is_checked_by_its_two_methods_not_its_grids():
+    """With obstacles the whole box's grids need not converge: the reference is verified
+    when the two methods agree, and the warning names the methods when they do not."""
+    from graphrl.app.main import oracle_warning
+    from graphrl.oracle import verified
+
+    arm = {"task": "arm3", "converged": False, "refinement_difference": 0.0317,
+           "optimal_return": -1.3332, "methods_difference": 0.00078, "methods_agree": True}
+    assert verified(arm) and oracle_warning(arm) is None
+    arm |= {"methods_difference": 0.01, "methods_agree": False}
+    assert not verified(arm)
+    assert oracle_warning(arm).startswith("warning: oracle of task arm3 NOT verified: its two "
+                                          "methods differ by 1.00 %")
+    assert verified({"converged": True}) and not verified({"converged": False})

@@ -111,9 +111,15 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
 
 
 def oracle_warning(oracle: dict) -> str | None:
-    """One line when the oracle's refinement check failed: its optimum may be off."""
-    if oracle.get("converged", True):
+    """One line when the oracle's check failed (the grids' refinement; with obstacles the
+    two methods' agreement): its optimum may be off."""
+    if oracle_lib.verified(oracle):
         return None
+    if "methods_difference" in oracle:
+        return (f"warning: oracle of task {oracle.get('task', '?')} NOT verified: its two "
+                f"methods differ by {100 * oracle['methods_difference']:.2f} % (check: "
+                f"{100 * oracle_lib.TOLERANCE:g} %); reference {oracle['optimal_return']:.4f} "
+                "may be off")
     refined = " (the reference is its refined, executed path)" if "refined_return" in oracle \
         else ""
     return (f"warning: oracle of task {oracle.get('task', '?')} NOT converged: its two finest "
@@ -277,7 +283,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     if warning:
         print(warning, file=sys.stderr)
     oracle_meta = {k: oracle[k] for k in ("optimal_return", "grid_size", "refinement_difference")}
-    oracle_meta["converged"] = bool(oracle.get("converged", True))
+    oracle_meta["converged"] = oracle_lib.verified(oracle)
     oracle_meta["reference"] = oracle_lib.reference_label(oracle)
     budget = config.budget(cfg)
     variant = config.variant_params(cfg).name

@@ -263,6 +263,14 @@ def agreement(result: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+def verified(r: Mapping[str, Any]) -> bool:
+    """Whether the reference passed its check: with obstacles the two methods agree within
+    TOLERANCE (the whole box's grids need not converge there); else the two finest grids."""
+    if "methods_agree" in r:
+        return bool(r["methods_agree"])
+    return bool(r.get("converged", True))
+
+
 def reference_label(r: Mapping[str, Any]) -> str:
     """What the reference return is, in a few words (the figures' legends say it)."""
     if "methods_difference" in r:
@@ -270,7 +278,7 @@ def reference_label(r: Mapping[str, Any]) -> str:
                   >= r.get("refined_return", float("-inf")) else "refined grid path")
         return (f"best achievable: {better}, replayed; fast marching within "
                 f"{100 * r['methods_difference']:.2f} %")
-    if r.get("converged", True):
+    if verified(r):
         return "fast marching, converged"
     return "fast marching, NOT converged"
 
