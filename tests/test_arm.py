@@ -167,7 +167,9 @@ def test_arm_run_end_to_end_and_figure_4(compose_cfg, tmp_path):
     from graphrl.app.main import run_train
 
     cfg = compose_cfg("task=arm3",  # selects the arm-scaled graph agent and schedules
-                      "train.max_training_time=60", "oracle.resolutions=[41,61]")
+                      "train.max_training_time=60", "oracle.resolutions=[41,61]",
+                      # the oracle is not what this test is about: no corridor grids
+                      "task.oracle_corridor=[]")
     summary = run_train(cfg, tmp_path / "run")
     assert (tmp_path / "run" / "metrics.parquet").exists()
     assert summary.n_nodes > 10 and summary.training_time >= 60

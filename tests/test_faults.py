@@ -68,9 +68,11 @@ def test_sweep_from_an_experiments_params_is_checked_whole(tmp_path, monkeypatch
 
 def test_sweep_composition_error_names_the_job(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    one_error_line(invoke("train", "-m", "agent=graph,nosuch", *fast(tmp_path)),
-                   "job 1 (agent=nosuch): In 'train': Could not find 'agent/nosuch'")
+    result = invoke("train", "-m", "agent=graph,nosuch", *fast(tmp_path))
+    one_error_line(result, "job 1 (agent=nosuch): In 'train': Could not find 'agent/nosuch'")
     assert not (tmp_path / "outputs").exists()
+    # the options it lists are the ones a user picks: no structured-config schemas
+    assert "graph_paper" in result.stderr and "_schema" not in result.stderr
 
 
 def test_seed_only_jobs_share_a_composition_but_match_a_fresh_one(tmp_path):

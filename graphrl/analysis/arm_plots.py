@@ -87,3 +87,47 @@ def arm_figure(task, run_dir: Path, title: str | None = None, every: float = 0.1
         fig.suptitle(title, fontsize=8)
     return fig
 
+
+
+def in_shadow(tips: np.ndarray, lo: np.ndarray, hi: np.ndarray, depth: float) -> np.ndarray:
+    """Whether each tip lies under an obstacle (within its x-range, at most `depth` below
+    its lower face): where the straight way up to a goal above it is barred."""
+    x, y = tips[:, None, 0], tips[:, None, 1]
+    under = (x >= lo[None, :, 0]) & (x <= hi[None, :, 0]) & (y < lo[None, :, 1]) \
+        & (y >= lo[None, :, 1] - depth)
+    return np.any(under, axis=1)
+
+
+def exploration_figure(task, run_dirs: list[Path], labels: list[str],
+                       depth: float = 0.2) -> Figure:
+    """Where the arm's exploration went: each node's tip (colour: when it was added), the
+    obstacles and the goal, one panel per run; the title gives the share of nodes whose
+    tip is in an obstacle's shadow (up to `depth` below it)."""
+    world = task.make_world(np.random.default_rng(0))
+    lo, hi = np.asarray(world.obstacles.lo), np.asarray(world.obstacles.hi)
+    fig = Figure(figsize=(3.4 * len(run_dirs) + 0.8, 3.0), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(run_dirs)))
+    for ax, run_dir, label in zip(axes, run_dirs, labels, strict=True):
+        nodes = pq.read_table(Path(run_dir) / "graph_nodes.parquet").to_pandas()
+        q = nodes[[f"x{k}" for k in range(task.prior.dim)]].to_numpy()
+        tips = joint_positions(q, world.body)[:, -1]
+        for k, (a, b) in enumerate(zip(lo, hi, strict=True)):
+            ax.add_patch(Rectangle(a, *(b - a), color="0.55",
+                                   label="obstacles" if k == 0 else None))
+        goal = task.prior.goal
+        ax.add_patch(Circle(goal.center, goal.radius, color=GOAL, alpha=0.5, linewidth=0,
+                            label="goal disk (tip)"))
+        sc = ax.scatter(tips[:, 0], tips[:, 1], c=np.arange(len(tips)), s=2, cmap="viridis",
+                        linewidths=0)
+        shadow = float(np.mean(in_shadow(tips, lo, hi, depth)))
+        reached = bool(np.any(nodes["in_goal"]))
+        ax.set_title(f"{label}: {len(tips)} nodes, {100 * shadow:.0f} % under an obstacle\n"
+                     f"goal {'reached' if reached else 'never reached'}", fontsize=8)
+        ax.set_xlim(-0.8, 0.6)
+        ax.set_ylim(-0.1, 1.1)
+        ax.set_aspect("equal")
+        ax.set_xlabel("tip x (m)")
+        ax.set_ylabel("tip y (m)")
+    fig.colorbar(sc, ax=list(axes), label="node index (order added)", shrink=0.8)
+    axes[0].legend(loc="lower left", fontsize=6, frameon=False)
+    return fig

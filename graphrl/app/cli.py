@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import signal
 import sys
 import time
@@ -276,7 +277,8 @@ def _one_line(err: BaseException) -> str:
         if text and text not in parts and "$VALUE" not in text:
             parts.append(text)
         err = err.__cause__ or err.__context__
-    return " ".join(parts)
+    # the structured configs' schemas are not options a user picks (as in --help)
+    return re.sub(r" \w+_schema\b", "", " ".join(parts))
 
 
 def _workers() -> list[int]:

@@ -154,11 +154,19 @@ class GraphAgent:
         if tr.duration <= 0.0:
             return x  # nothing happened: no edge was traversed
         reached = tr.state
+        blocked_from = None
         if self.prior.distance(g.positions[x], reached) <= delta:
-            # blocked at once: an event for the additions that learn from it
+            blocked_from = g.positions[x]  # blocked at once
+        elif self.p.blocked_short and self.prior.distance(reached, action.target) > delta:
+            # addition (blocked_short): the controller stopped short of its target (it
+            # reports arrival within δ), so the rest of the move is blocked from where it
+            # stopped: the same event, at the state reached
+            blocked_from = reached
+        if blocked_from is not None:
+            # an event for the additions that learn from it
             for listener in (self.dead_ends, self.cones):
                 if listener is not None:
-                    listener.blocked(g.positions[x], action.target)
+                    listener.blocked(blocked_from, action.target)
         if action.node is not None:
             if self.prior.distance(g.positions[action.node], reached) <= delta:
                 self.update_edge(x, action.node, tr.reward)  # line 25

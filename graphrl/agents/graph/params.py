@@ -25,6 +25,7 @@ class GraphAgentParams:
     shortcut_span: int        # ... the chord skips up to this many nodes (2: the next one)
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
+    blocked_short: bool       # addition: a move stopped short of its target counts as blocked
     goal_variance: bool       # addition: var_σ of a candidate in the goal from goal nodes only
     goal_ends_exploration: bool  # addition: no V^exp edge, no exploration edge out of goal nodes
     link_came_from: bool      # addition: a new node always links to the node it came from
