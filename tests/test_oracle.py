@@ -302,3 +302,22 @@ def test_obstacle_oracle_is_checked_by_its_two_methods_not_its_grids():
     assert oracle_warning(arm).startswith("warning: oracle of task arm3 NOT verified: its two "
                                           "methods differ by 1.00 %")
     assert verified({"converged": True}) and not verified({"converged": False})
+
+
+def test_a_cached_obstacle_oracle_is_read_without_saying_it_is_computed(compose_cfg, tmp_path,
+                                                                         caplog):
+    """The run's cache lookup uses the same key as the cache itself (with obstacles the
+    key includes the methods' version): a cached arm oracle is read, not announced."""
+    import json
+    import logging
+
+    from graphrl.app.main import build_run_task, optimal_return, task_spec
+    from graphrl.oracle import cache_path
+
+    cfg = compose_cfg("task=arm3", f"oracle.cache_dir={tmp_path}")
+    task = build_run_task(cfg, label="arm3")
+    entry = cache_path(task, task_spec(cfg), tmp_path, tuple(cfg.oracle.resolutions))
+    entry.write_text(json.dumps({"optimal_return": -1.5, "converged": True}))
+    with caplog.at_level(logging.INFO, logger="graphrl.oracle"):
+        assert optimal_return(cfg, task)["optimal_return"] == -1.5
+    assert not [r for r in caplog.records if "oracle:" in r.getMessage()]

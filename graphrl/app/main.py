@@ -88,11 +88,10 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
     resolutions = tuple(oracle.resolutions or task.oracle_resolutions)
     spec = task_spec(cfg)
     cache.mkdir(parents=True, exist_ok=True)
-    stem = f"{task.name}-{oracle_lib.task_key(spec, resolutions)}"
-    with open(cache / f".{stem}.lock", "a") as f:
+    entry = oracle_lib.cache_path(task, spec, cache, resolutions)
+    with open(cache / f".{entry.stem}.lock", "a") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
         try:
-            entry = cache / f"{stem}.json"
             if not entry.exists():
                 # the arm's takes minutes: say what is being computed (stdout and the log)
                 logging.getLogger("graphrl.oracle").info(

@@ -308,11 +308,18 @@ def method_lines(r: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+def cache_path(task: Task, spec: Mapping[str, Any], cache_dir: Path,
+               resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> Path:
+    """Where `cached` keeps the oracle of this exact task config."""
+    key = task_key(spec, resolutions, obstacles=task.blocked is not None)
+    return Path(cache_dir) / f"{task.name}-{key}.json"
+
+
 def cached(task: Task, spec: Mapping[str, Any], cache_dir: Path,
            resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
     """The oracle for this exact task config, computed once and then read from the cache."""
-    key = task_key(spec, resolutions, obstacles=task.blocked is not None)
-    path = Path(cache_dir) / f"{task.name}-{key}.json"
+    path = cache_path(task, spec, cache_dir, resolutions)
+    key = path.stem.removeprefix(f"{task.name}-")
     if path.exists():
         return json.loads(path.read_text())
     result = compute(task, resolutions) | {"task_key": key, "task_config": dict(spec)}

@@ -36,12 +36,17 @@ class HalfPlane(GoalRegion):
     a: np.ndarray
     b: float
 
-    def signed_distance(self, x: np.ndarray) -> np.ndarray:
+    def __post_init__(self) -> None:
+        # the normal as floats and its length, once: V̂ asks for distances at every step
         a = np.asarray(self.a, dtype=float)
-        return (self.b - np.asarray(x) @ a) / np.linalg.norm(a)
+        object.__setattr__(self, "_a", a)
+        object.__setattr__(self, "_norm", np.linalg.norm(a))
+
+    def signed_distance(self, x: np.ndarray) -> np.ndarray:
+        return (self.b - np.asarray(x) @ self._a) / self._norm
 
     def contains(self, x: np.ndarray) -> np.ndarray:
-        return np.asarray(x) @ np.asarray(self.a, dtype=float) >= self.b
+        return np.asarray(x) @ self._a >= self.b
 
     def nearest_point(self, x: np.ndarray, margin: float = 1e-6) -> np.ndarray:
         a = np.asarray(self.a, dtype=float)
