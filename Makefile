@@ -17,11 +17,13 @@ install: $(STAMP)
 run: install
 	$(BIN)/graphrl train task=puddle
 
+# the tests on every core (pytest-xdist); TEST_JOBS=0 runs them in this process
+TEST_JOBS ?= auto
 test: install
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS)
 
 test-fast: install
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) -m "not slow"
 
 lint: install
 	$(BIN)/ruff check graphrl tests benchmarks

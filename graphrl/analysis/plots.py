@@ -155,7 +155,8 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
         if shared:
             kinds = sorted({c.get("optimal_kind", "oracle") for c in cs})
             ax.axhline(opt, color="black", linestyle="--", linewidth=0.8,
-                       label=f"optimal return ({'; '.join(kinds)})")
+                       label="optimal return\n(" + ";\n".join(k.replace("; ", ";\n")
+                                                            for k in kinds) + ")")
         ax.set_xlim(0, t_max)
         lowest = min(float(_finite(c["lo"], c["mean"]).min()) for c in cs)
         if opt < 0:

@@ -64,6 +64,7 @@ SUMMARY_SCHEMA = pa.schema([
     ("n_nodes_median", pa.float64()),
     ("wall_time_median", pa.float64()),
     ("oracle_converged", pa.bool_()),           # the optimum passed the refinement check
+    ("optimal_kind", pa.string()),              # what the reference is (run.json's oracle)
 ])
 
 

@@ -215,6 +215,7 @@ def agent_summary(runs: pd.DataFrame) -> pd.DataFrame:
         row["n_nodes_median"] = float(g.n_nodes.median())
         row["wall_time_median"] = float(g.wall_time.median())
         row["oracle_converged"] = bool(g.oracle_converged.all())
+        row["optimal_kind"] = "; ".join(sorted(set(g.optimal_kind)))
         rows.append(row)
     return pd.DataFrame(rows, columns=SUMMARY_SCHEMA.names)
 
