@@ -223,8 +223,8 @@ def bench_scaling(max_nodes: int, seed: int = 0) -> pd.DataFrame:
         t1 = time.perf_counter()
         planners.V.replan()
         t2 = time.perf_counter()
-        # V^exp is lazy: its sweep runs when line 13 reads it, at the successors of the
-        # node the agent stands on (here the new node), so that read is what is timed
+        # V^exp's replan (eager, as the agent uses it) and line 13's read at the successors
+        # of the node the agent stands on (here the new node)
         planners.V_exp.replan()
         planners.value_exp_at(list(graph.succ[i]))
         t3 = time.perf_counter()
