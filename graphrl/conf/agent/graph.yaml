@@ -28,7 +28,7 @@ blocked_variance: true    # ... and the blocked move's target lowers var_σ arou
 # A move stopped short of its target (by contact, part way) is blocked too, from the state
 # where it stopped. Off here: in the puddle worlds nothing stops a move part way (the box's
 # walls are kept out by admissible targets), and under velocity noise an arrival can miss
-# by more than δ. agent/graph_arm.yaml says what it does on the arm.
+# by more than δ. On the arm it measured worse (README, Fig. 5): off there too.
 blocked_short: false
 # A candidate inside the goal has a known value (0), so var_σ measures its density among
 # goal nodes only: non-goal nodes nearby say nothing about reaching the goal there.
