@@ -304,3 +304,29 @@ def test_lazy_planner_leaves_what_nobody_reads() -> None:
     assert p.n_backups <= 5  # nodes 0..3 settled, and the next one looked at
     np.testing.assert_array_equal(p.costs(), np.arange(200, dtype=float))
     assert p.n_backups == 200
+
+
+@pytest.mark.parametrize("lazy", [False, True], ids=["eager", "lazy"])
+def test_a_lower_cost_with_more_hops_that_rounds_to_the_same_sum(lazy: bool) -> None:
+    """g(u) falls from (0.5, 0) to (0.5 - 2⁻⁵⁴, 1), and 1 + g(u) rounds to 1.5 both ways.
+
+    Before the fix the predecessor p kept rhs (1.5, 1), which no longer rested on
+    anything, so a later raise of g(u) did not reach it: p stayed at 1.5 where the
+    shortest cost is 6.25 (seen on the arm, Fig. 5 seed 7; README, Speed).
+    """
+    graph = Graph(lazy=lazy)
+    p, u, w = graph.add_node(), graph.add_node(), graph.add_node()
+    graph.set_edge(p, u, 1.0)
+    graph.set_exit(u, 0.5)
+    graph.planner.replan()
+    assert graph.planner.costs().tolist() == [1.5, 0.5, math.inf]
+    tiny = 2.0 ** -54
+    graph.set_exit(w, 0.25)
+    graph.set_edge(u, w, 0.25 - tiny)  # g(u) = 0.5 - tiny, one hop more
+    graph.planner.replan()
+    assert 1.0 + (0.5 - tiny) == 1.5 and graph.planner.cost(u) == 0.5 - tiny
+    graph.set_exit(u, None)
+    graph.set_exit(w, 5.0)              # g(u) rises to 5.25 - tiny
+    graph.planner.replan()
+    np.testing.assert_array_equal(graph.planner.costs(), graph.reference())
+    assert graph.planner.cost(p) == 1.0 + (5.0 + (0.25 - tiny))

@@ -233,7 +233,7 @@ def sweep(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost, p
         last = first + node_int[p_start + 1, u]
         if _less(fs[F_RHS, u], hs[H_RHS, u], old_gc, old_gh):
             # overconsistent: rhs is final (a Dijkstra step); a predecessor's rhs can
-            # only fall to c + g(u), no rescan needed
+            # only fall to c + g(u), no rescan needed ...
             gc, gh = fs[F_RHS, u], hs[H_RHS, u]
             fs[F_G, u], hs[H_G, u] = gc, gh
             for k in range(first, last):
@@ -242,6 +242,16 @@ def sweep(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost, p
                     s = p_cost[k] + gc
                     if _less(s, gh + 1, fs[F_RHS, p], hs[H_RHS, p]):
                         fs[F_RHS, p], hs[H_RHS, p] = s, gh + 1
+                        size = _requeue(p, fs, hs, heap, size)
+                    elif (fs[F_RHS, p] == p_cost[k] + old_gc
+                          and hs[H_RHS, p] == old_gh + 1):
+                        # ... except in float rounding: a lower g(u) with more hops can
+                        # give the same sum c + g(u), so c + g(u) with its hops is *above*
+                        # the rhs that rested on u's old g. That rhs no longer exists;
+                        # kept, a later raise of g(u) would not recognise p as resting on
+                        # u (the test below) and p would keep a cost too low
+                        _, fs[F_RHS, p], hs[H_RHS, p] = lookahead(
+                            p, fs, hs, node_int, s_int, s_cost, s_start, mask, want)
                         size = _requeue(p, fs, hs, heap, size)
         else:
             # underconsistent: the old g lost its support; raise it to inf, re-evaluate u
