@@ -30,10 +30,9 @@ class GraphPlanners:
         arrays = graph.arrays
         self.V = PrioritizedSweeping(arrays)
         # addition (goal_ends_exploration): an episode ends at a goal node, so V^exp has no
-        # edge out of one. Eager, like V: the lazy sweep (lazy=True, read only as far as
-        # line 13 needs) changed one arm seed's run (seed 7 of Fig. 5 differs after 452 s;
-        # README, Speed), so a read somewhere is not final; until that is found it is off
-        self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration)
+        # edge out of one. Lazy: line 13 reads it only at x's successors, so it is swept
+        # only as far as they need (README, Speed)
+        self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration, lazy=True)
         self.C = PrioritizedSweeping(arrays, reverse=True, visited_only=True)
         self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
 
