@@ -1,11 +1,13 @@
-"""The lazy V^exp sweep against an eager shadow, on the run where they part (README, Speed).
+"""The lazy V^exp sweep against an eager shadow (README, Speed).
 
-Seed 7 of Fig. 5 (600 s, coarse oracle grids): the agent runs with a lazy V^exp (as from
-2026-12-14 to 2026-12-17) and an eager copy fed the same changes; at the first line-13
-read where their values differ it prints both and the nodes that still differ after a
-full sweep of each, and exits 3.
+The agent runs with its lazy V^exp and an eager copy fed the same changes; at the first
+line-13 read where their values differ it prints both and the nodes that still differ
+after a full sweep of each, and exits 3. By default seed 7 of Fig. 5 for 600 s (coarse
+oracle grids), where the two parted before the planner's rounding fix; any overrides
+given are appended (the last wins):
 
     python benchmarks/lazy_vexp_shadow.py
+    python benchmarks/lazy_vexp_shadow.py seed=2 train.max_training_time=3000
 """
 import sys
 
@@ -22,7 +24,7 @@ step = [0]
 def init(self, graph, goal_ends_exploration=True):
     orig_init(self, graph, goal_ends_exploration)
     arrays = graph.arrays
-    self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration, lazy=True)
+    assert self.V_exp.lazy
     self.V_exp2 = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration)
 
 def add_node(self, node):
@@ -76,5 +78,10 @@ P.GraphPlanners.value_exp_at = value_exp_at
 
 sys.argv = ["graphrl", "train", "experiment=fig5", "agent=graph_arm", "seed=7", "progress=false",
             "train.max_training_time=600", "oracle.resolutions=[21,31]", "task.oracle_corridor=[]",
-            "hydra.run.dir=outputs/lazy_vexp_shadow"]
-app()
+            "hydra.run.dir=outputs/lazy_vexp_shadow", *sys.argv[1:]]
+try:
+    app()
+except SystemExit as done:
+    if done.code not in (0, None):
+        raise
+print("no difference at any line-13 read", file=sys.stderr)
