@@ -10,6 +10,7 @@ from typing import Any, Protocol
 import numpy as np
 import pyarrow as pa
 
+from graphrl import arrow
 from graphrl.agents.common.idle import MAX_IDLE_STEPS, count_idle
 from graphrl.params import at_least, positive
 from graphrl.tasks.base import EnvironmentInterface, Prior
@@ -69,7 +70,7 @@ class Rollout:
             cols[f"x{k}"] = states[:, k]
         cols["reward"] = np.asarray([0.0, *self.rewards])
         cols["time"] = np.asarray([0.0, *self.times])
-        return pa.table(cols)
+        return arrow.table(cols)
 
 
 def rollout(policy: Policy, env: EnvironmentInterface, prior: Prior,

@@ -14,6 +14,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from graphrl import arrow
 from graphrl.params import ConfigError
 
 METRICS_SCHEMA = pa.schema([
@@ -105,8 +106,7 @@ def write_text(text: str, path: Path) -> None:
 
 
 def metrics_table(rows: Iterable[dict]) -> pa.Table:
-    rows = list(rows)
-    return pa.Table.from_pylist(rows, schema=METRICS_SCHEMA)
+    return arrow.table_from_rows(rows, METRICS_SCHEMA)
 
 
 class RunFileError(ConfigError):

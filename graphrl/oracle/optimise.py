@@ -26,7 +26,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from graphrl.oracle.fmm import PointFn
 from graphrl.oracle.progress import Every
@@ -280,6 +279,10 @@ def optimise_path(path: np.ndarray, cost_rate: PointFn, clearance: PointFn | Non
         bounds = list(zip(np.tile(lo_a, len(w) - 1), np.tile(hi_a, len(w) - 1), strict=True))
         z0 = w[1:].reshape(-1)
         step = _progress(prob.fun, f"round {r + 1} of {rounds} ({len(w)} waypoints)")
+        # imported here: scipy.optimize takes about 1 s to import, and a run whose oracle
+        # is cached never optimises a path
+        from scipy.optimize import minimize
+
         for _ in range(2):
             res = minimize(prob.fun, z0, jac=prob.jac, method="SLSQP", bounds=bounds,
                            constraints=[{"type": "ineq", "fun": prob.cons,

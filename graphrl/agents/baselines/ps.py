@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyarrow as pa
 
+from graphrl import arrow
 from graphrl.agents.baselines.ps_model import GOAL_CELL, GridModel
 from graphrl.agents.common.arrival import ArrivalTracker
 from graphrl.agents.common.grid import UniformGrid
@@ -171,7 +172,7 @@ class PrioritizedSweepingAgent:
             values[f"x{k}"] = self.grid.centres[:, k].copy()
         values.update(goal_cell=self.goal_cell.copy(), value=self.V[:n].copy(),
                       value_known=known[:n].copy())
-        return {"ps_model": model, "ps_values": pa.table(values)}
+        return {"ps_model": model, "ps_values": arrow.table(values)}
 
 
 class PSGreedyPolicy:
@@ -183,11 +184,11 @@ class PSGreedyPolicy:
     def __init__(self, grid: UniformGrid, model: pa.Table, prior: Prior) -> None:
         self.grid, self.prior = grid, prior
         n, A = grid.n_cells, grid.n_actions
-        cell = model["cell"].to_numpy()
-        act = model["action"].to_numpy()
-        nxt = model["next_cell"].to_numpy()
+        cell = arrow.values(model["cell"])
+        act = arrow.values(model["action"])
+        nxt = arrow.values(model["next_cell"])
         nxt = np.where(nxt == GOAL_CELL, n, nxt)
-        reward = model["reward"].to_numpy()
+        reward = arrow.values(model["reward"])
         self.next = np.full((n, A), -1, dtype=np.int64)
         self.reward = np.full((n, A), -np.inf)
         self.next[cell, act] = nxt

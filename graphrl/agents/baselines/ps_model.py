@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pyarrow as pa
 
+from graphrl import arrow
 from graphrl.agents.common.grid import UniformGrid
 
 GOAL_CELL = -1  # `next_cell` in the saved table: the transition ended in the goal region
@@ -81,7 +82,7 @@ class GridModel:
         """The tried entries (what was learned); untried ones are the prior's prediction."""
         c, a = np.nonzero(self.n)
         nxt = self.next[c, a]
-        return pa.table({
+        return arrow.table({
             "cell": c.astype(np.int64), "action": a.astype(np.int64),
             "next_cell": np.where(nxt == self.terminal, GOAL_CELL, nxt).astype(np.int64),
             "reward": self.reward[c, a].astype(np.float64),

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pyarrow as pa
 
+from graphrl import arrow
 from graphrl.agents.baselines.tiles import TileCoder
 from graphrl.agents.common.grid import headings
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
@@ -113,7 +114,7 @@ class SarsaLambdaAgent:
     def tables(self) -> dict[str, pa.Table]:
         cols = {"tile": np.arange(self.coder.n_features, dtype=np.int64)}
         cols.update({f"q{a}": self.w[:, a].copy() for a in range(self.n_actions)})
-        return {"td_weights": pa.table(cols)}
+        return {"td_weights": arrow.table(cols)}
 
 
 class TDGreedyPolicy:
@@ -137,7 +138,7 @@ def policy_from_tables(tables: dict[str, pa.Table], prior: Prior,
     coder = TileCoder(prior.lo, prior.hi, params.n_tilings, params.tiles_per_axis)
     heads = headings(prior.dim)
     t = tables["td_weights"]
-    w = np.column_stack([t[f"q{a}"].to_numpy() for a in range(len(heads))])
+    w = np.column_stack([arrow.values(t[f"q{a}"]) for a in range(len(heads))])
     if w.shape[0] != coder.n_features:
         raise ValueError(f"td_weights has {w.shape[0]} tiles, the tile coder {coder.n_features}")
     return TDGreedyPolicy(coder, heads, w, prior, params.dt)

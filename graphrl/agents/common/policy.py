@@ -10,6 +10,7 @@ import numpy as np
 import pyarrow as pa
 from scipy.spatial import cKDTree
 
+from graphrl import arrow
 from graphrl.agents.common.arrival import ArrivalTracker
 from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
 from graphrl.tasks.base import Prior
@@ -41,8 +42,8 @@ def graph_tables(graph, value: np.ndarray, value_exp: np.ndarray, path_value: np
     tgt = {NODE_COORD.format(k): target_pos[:, k].copy() for k in range(graph.dim)}
     tgt.update(targets)
     # keys are the file stems a run directory stores them under
-    return {"graph_nodes": pa.table(nodes), "graph_edges": pa.table(edges),
-            "graph_targets": pa.table(tgt)}
+    return {"graph_nodes": arrow.table(nodes), "graph_edges": arrow.table(edges),
+            "graph_targets": arrow.table(tgt)}
 
 
 class GreedyGraphPolicy:
@@ -66,10 +67,11 @@ class GreedyGraphPolicy:
     @classmethod
     def from_tables(cls, tables: dict[str, pa.Table], prior: Prior) -> GreedyGraphPolicy:
         nodes, edges = tables["graph_nodes"], tables["graph_edges"]
-        pos = np.column_stack([nodes[NODE_COORD.format(k)].to_numpy() for k in range(prior.dim)])
-        visited = edges["visited"].to_numpy()
-        return cls(pos, nodes["in_goal"].to_numpy(), edges["src"].to_numpy()[visited],
-                   edges["dst"].to_numpy()[visited], edges["reward"].to_numpy()[visited], prior)
+        col = arrow.values
+        pos = np.column_stack([col(nodes[NODE_COORD.format(k)]) for k in range(prior.dim)])
+        visited = col(edges["visited"])
+        return cls(pos, col(nodes["in_goal"]), col(edges["src"])[visited],
+                   col(edges["dst"])[visited], col(edges["reward"])[visited], prior)
 
     def node_of(self, state: np.ndarray) -> int:
         return int(self._tree.query(state)[1])
