@@ -397,6 +397,8 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("bound_gp_mean", True)
         cfg.agent.setdefault("shortcut_span", 2)
         cfg.agent.setdefault("blocked_short", False)
+        cfg.agent.setdefault("shortcut_new_states", False)
+        cfg.agent.setdefault("bound_exploration_edges", False)
     for marker, kind, grids in _OLD_TASK_KINDS:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind

@@ -49,7 +49,8 @@ class GraphAgent:
         self.controller = prior.controller
         self.graph = StateGraph(prior.dim)
         self.queue = ExplorationQueue(prior.dim)
-        self.planners = GraphPlanners(self.graph, params.goal_ends_exploration)
+        self.planners = GraphPlanners(self.graph, params.goal_ends_exploration,
+                                      params.bound_exploration_edges)
         # the additions: None when switched off, so with all off only Algorithm 1 runs
         self.goal_bias = GoalBias(prior) if params.goal_bias and prior.goal_known else None
         self.cones = (BlockedCones(self.graph, self.queue, self.planners,
@@ -70,7 +71,8 @@ class GraphAgent:
                                         self.scorer, params.neighbour_radius, params.beta,
                                         params.goal_ends_exploration, params.link_came_from)
         self.shortcuts = (ShortcutCandidates(prior, rng, self.graph, self.planners,
-                                             params.shortcut_candidates, params.shortcut_span)
+                                             params.shortcut_candidates, params.shortcut_span,
+                                             params.shortcut_new_states)
                           if params.shortcut_candidates > 0 else None)
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)

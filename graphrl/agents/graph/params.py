@@ -23,6 +23,7 @@ class GraphAgentParams:
     dead_end_angle: float     # ... and every direction within this angle (degrees)
     shortcut_candidates: int  # addition: extra candidates per best-path node, on its chord
     shortcut_span: int        # ... the chord skips up to this many nodes (2: the next one)
+    shortcut_new_states: bool  # ... and each is farther than δ from every node (a new state)
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked
@@ -30,6 +31,7 @@ class GraphAgentParams:
     goal_ends_exploration: bool  # addition: no V^exp edge, no exploration edge out of goal nodes
     link_came_from: bool      # addition: a new node always links to the node it came from
     bound_gp_mean: bool       # addition: GP mean capped at V̂, and 0 inside the goal
+    bound_exploration_edges: bool  # addition: an exploration edge must beat the best return
     schedule: ExplorationSchedules
     kind: str = "graph"
 

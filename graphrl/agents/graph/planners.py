@@ -25,8 +25,11 @@ from graphrl.agents.graph.queue import NODE, ExplorationQueue
 class GraphPlanners:
     """V, V^exp and C over one StateGraph, and the replan sequence of line 12."""
 
-    def __init__(self, graph: StateGraph, goal_ends_exploration: bool = True) -> None:
+    def __init__(self, graph: StateGraph, goal_ends_exploration: bool = True,
+                 bound_exploration_edges: bool = False) -> None:
         self.graph = graph
+        # addition (bound_exploration_edges): see `edge_floor`
+        self.bound_exploration_edges = bound_exploration_edges
         arrays = graph.arrays
         self.V = PrioritizedSweeping(arrays)
         # addition (goal_ends_exploration): an episode ends at a goal node, so V^exp has no
@@ -88,10 +91,26 @@ class GraphPlanners:
         self.C.replan()
         if rescore is not None:
             rescore()  # addition (rescore_targets): the targets re-scored with today's V
-        queue.select_targets(self.path_value(slice(None)), theta_sigma, stale_edges)
+        path_value = self.path_value(slice(None))
+        queue.select_targets(path_value, theta_sigma, stale_edges, self.edge_floor(path_value))
         self.set_exits(queue)
         self.V.replan()
         self.V_exp.replan()
+
+    def edge_floor(self, path_value: np.ndarray) -> float:
+        """The σ an exploration edge must beat to be a target: -inf, or with
+        `bound_exploration_edges` the best return found so far, c(x^S, ·) at a goal node.
+
+        σ(e) = c(x^S, x') + r̂(e) + V(x'') of §4.6 is optimistic: r̂ is the shortest possible
+        time and V plans over optimistic edges. An edge whose σ does not beat the return the
+        agent already has cannot lead to a better policy. §4.6's own test (the edge shortens
+        the path to x'') admits such edges wherever the path to x'' is long, e.g. among
+        nodes inside a puddle, where every edge shortens something.
+        """
+        if not self.bound_exploration_edges:
+            return -np.inf
+        goals = np.flatnonzero(self.graph.arrays.goal[: self.graph.n_nodes])
+        return float(np.max(path_value[goals])) if len(goals) else -np.inf
 
     def replan_values(self) -> None:
         """C and V only: what the exploration-edge test of §4.6 reads after insert_new_node."""

@@ -144,8 +144,9 @@ class ExplorationQueue:
         return np.flatnonzero(self.active[: self.n])
 
     def select_targets(self, path_value: np.ndarray, theta_sigma: float,
-                       stale_edges: Callable[[np.ndarray], np.ndarray]) -> None:
-        """The targets: active items with σ >= σ_max - θσ.
+                       stale_edges: Callable[[np.ndarray], np.ndarray],
+                       edge_floor: float = -np.inf) -> None:
+        """The targets: active items with σ >= σ_max - θσ (exploration edges also > edge_floor).
 
         σ = c(x^S, parent) + exit reward: the path part follows the visited graph as it
         improves; the exit reward (V̂ or V at insertion) stays as it was scored. An
@@ -159,7 +160,7 @@ class ExplorationQueue:
             # one compiled pass: σ of the active items, σ_max, the targets (same floats)
             targets, edge_targets = _targets(self.active, self.parent, self.exit_value,
                                              self.kind, self.sigma, path_value,
-                                             float(theta_sigma), n)
+                                             float(theta_sigma), n, float(edge_floor))
             if not targets.any():
                 break
             stale = stale_edges(edge_targets)
@@ -196,9 +197,11 @@ class ExplorationQueue:
 
 
 @njit(cache=True)
-def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: float, n: int):
+def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: float, n: int,
+             edge_floor: float):
     """σ = c(x^S, parent) + exit value of every active item (written to ``sigma``), then
-    the targets: the active items with σ >= σ_max - θσ (none if nothing is active), and
+    the targets: the active items with σ >= σ_max - θσ (none if nothing is active; an
+    exploration edge also needs σ > edge_floor), and
     which of them are exploration edges (ascending ids). σ_max is NaN if any σ is, as
     numpy's max would make it, so that no item is a target then."""
     best = -np.inf
@@ -220,7 +223,7 @@ def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: f
         return targets, edges[:0]
     bound = best - theta_sigma
     for i in range(n):
-        if active[i] and sigma[i] >= bound:
+        if active[i] and sigma[i] >= bound and (kind[i] != EDGE or sigma[i] > edge_floor):
             targets[i] = True
             if kind[i] == EDGE:
                 edges[m] = i

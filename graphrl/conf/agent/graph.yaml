@@ -43,6 +43,12 @@ link_came_from: true
 # The GP mean of a candidate is capped at V̂ (its weights can extrapolate above the
 # optimistic bound) and is 0 inside the goal (§4.2 uses the GP posterior as it is).
 bound_gp_mean: true
+# An exploration edge (§4.6) is a target only if its σ, an optimistic return through it,
+# beats the best return found so far: otherwise it cannot improve the policy. §4.6's own
+# test (it shortens the path to its end) also admits edges among the nodes inside a
+# puddle, where every path is long: late on the maze, 75 % of exploration-edge steps ended
+# in a puddle (benchmarks/exploration_time.py).
+bound_exploration_edges: false
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false
@@ -55,3 +61,7 @@ shortcut_candidates: 1
 # The chord runs from p_i to p_{i+k}, k drawn from 2..shortcut_span (2: always p_{i+2}, no
 # draw): a bulge over several nodes is straightened only by a chord that skips them all.
 shortcut_span: 2
+# A shortcut candidate must also be a new state, farther than δ from every node: one within
+# δ is that node (line 20), and a visit to it only re-walks an edge. Without this 95 % of the
+# shortcut visits on the maze ended at a known node (benchmarks/exploration_time.py).
+shortcut_new_states: false

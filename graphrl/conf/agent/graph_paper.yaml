@@ -14,6 +14,7 @@ name: graph_paper
 epsilon: 0.05
 goal_bias: false            # §4.1 samples candidates only by random steps
 shortcut_candidates: 0      # ... and no chord candidates on the best path
+shortcut_new_states: false
 blocked_cones: false        # Algorithm 1: a blocked move only replaces its edge (line 17)
 blocked_variance: false
 blocked_short: false
@@ -21,4 +22,5 @@ goal_variance: false        # §4.2: var_σ from the GP over all nodes
 goal_ends_exploration: false  # V^exp and the exploration edges treat goal nodes like any node
 link_came_from: false       # §4.6: edges only to and from nodes in the neighbourhood
 bound_gp_mean: false        # §4.2: the GP posterior mean as it is
+bound_exploration_edges: false  # §4.6: an edge that shortens the path to its end is a target
 rescore_targets: false      # §4.3: a candidate is scored once
