@@ -305,6 +305,61 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
     assert len(agent.shortcuts.candidates(int(off_path[0]))) == 0
 
 
+def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):
+    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
+                          "agent.shortcut_new_states=true", episodes=3)
+    delta = puddle_task.prior.controller.delta
+    path, found = agent.planners.best_path(), 0
+    for x in path[:-1]:
+        pts = agent.shortcuts.candidates(int(x))
+        assert len(pts) <= 2
+        if len(pts):
+            nearest, _ = agent.graph.k_nearest(pts, 1)
+            assert (nearest[:, 0] > delta).all()
+        found += len(pts)
+    assert found
+    # off, the same draws as before the switch: one fraction per candidate
+    plain = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2", episodes=10)
+    before = plain.rng.bit_generator.state
+    plain.shortcuts.candidates(int(plain.planners.best_path()[0]))
+    after = np.random.default_rng()
+    after.bit_generator.state = before
+    after.uniform(size=2)
+    assert plain.rng.bit_generator.state == after.bit_generator.state
+
+
+def test_an_exploration_edge_below_the_edge_floor_is_no_target():
+    from graphrl.agents.graph.queue import ExplorationQueue
+
+    q = ExplorationQueue(2)
+    path_value = np.array([-1.0, -1.5])
+    # σ = c(x^S, parent) + exit: node -1.2, edges -1.1 and -1.3 (all within θσ = 1 of -1.1)
+    q.insert_exploration_node(0, np.zeros((1, 2)), np.zeros(1), np.array([-0.2]))
+    for parent, exit_value in ((0, -0.1), (1, 0.2)):
+        q.insert_exploration_edge(parent, parent, np.ones(2), 0.0, exit_value)
+    stale = lambda ids: np.zeros(0, dtype=np.int64)  # noqa: E731
+    q.select_targets(path_value, 1.0, stale)
+    assert q.in_targets[:3].tolist() == [True, True, True]
+    # the best return so far is -1.25: the edge at -1.3 cannot beat it, the node still counts
+    q.select_targets(path_value, 1.0, stale, edge_floor=-1.25)
+    assert q.in_targets[:3].tolist() == [True, True, False]
+
+
+@pytest.mark.parametrize("bound", [True, False])
+def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
+    agent = trained_agent(compose_cfg, puddle_task,
+                          f"agent.bound_exploration_edges={str(bound).lower()}", episodes=15)
+    goals = np.flatnonzero(agent.graph.in_goal)
+    best = agent.planners.path_value(goals).max()
+    assert np.isfinite(best)
+    floor = agent.planners.edge_floor(agent.planners.path_value(slice(None)))
+    assert floor == (best if bound else -np.inf)
+    q = agent.queue
+    ids = np.flatnonzero(q.in_targets[: q.n] & q.active[: q.n])
+    assert (q.sigma[ids[q.kind[ids] == EDGE]] > floor).all()
+    check_planners(agent)
+
+
 def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, episodes=10)
     q, g = agent.queue, agent.graph
@@ -329,7 +384,8 @@ ADDITIONS_OFF = dict(goal_bias=False, shortcut_candidates=0, blocked_cones=False
                      blocked_variance=False, blocked_short=False, goal_variance=False,
                      rescore_targets=False,
                      goal_ends_exploration=False, link_came_from=False,
-                     bound_gp_mean=False)
+                     bound_gp_mean=False, shortcut_new_states=False,
+                     bound_exploration_edges=False)
 # the components behind those switches, and the methods through which each one acts
 ADDITION_METHODS = [(GoalBias, "candidates"), (ShortcutCandidates, "candidates"),
                     (BlockedCones, "blocked"), (BlockedCones, "in_cone"),
