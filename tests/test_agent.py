@@ -286,7 +286,8 @@ def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_
 
 
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
-    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2", episodes=10)
+    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
+                          "agent.shortcut_new_states=false", episodes=10)
     path, pos = agent.planners.best_path(), agent.graph.positions
     found = 0
     for i, x in enumerate(path[:-2]):
@@ -319,7 +320,8 @@ def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg,
         found += len(pts)
     assert found
     # off, the same draws as before the switch: one fraction per candidate
-    plain = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2", episodes=10)
+    plain = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
+                          "agent.shortcut_new_states=false", episodes=10)
     before = plain.rng.bit_generator.state
     plain.shortcuts.candidates(int(plain.planners.best_path()[0]))
     after = np.random.default_rng()

@@ -47,8 +47,10 @@ bound_gp_mean: true
 # beats the best return found so far: otherwise it cannot improve the policy. §4.6's own
 # test (it shortens the path to its end) also admits edges among the nodes inside a
 # puddle, where every path is long: late on the maze, 75 % of exploration-edge steps ended
-# in a puddle (benchmarks/exploration_time.py).
-bound_exploration_edges: false
+# in a puddle (benchmarks/exploration_time.py). With shortcut_new_states: the maze's median
+# final gap 3.11 -> 2.28 % (seeds 0-9) and 2.86 -> 2.65 % (seeds 10-19), puddle's 1.57 ->
+# 1.35 %, better on 26 of the 30 seeds (README, Results).
+bound_exploration_edges: true
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false
@@ -64,4 +66,5 @@ shortcut_span: 2
 # A shortcut candidate must also be a new state, farther than δ from every node: one within
 # δ is that node (line 20), and a visit to it only re-walks an edge. Without this 95 % of the
 # shortcut visits on the maze ended at a known node (benchmarks/exploration_time.py).
-shortcut_new_states: false
+# With bound_exploration_edges, 20 maze seeds and 10 puddle seeds: README, Results.
+shortcut_new_states: true
