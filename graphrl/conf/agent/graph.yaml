@@ -46,7 +46,7 @@ bound_gp_mean: true
 # An exploration edge (§4.6) is a target only if its σ, an optimistic return through it,
 # beats the best return found so far: otherwise it cannot improve the policy. §4.6's own
 # test (it shortens the path to its end) also admits edges among the nodes inside a
-# puddle, where every path is long: late on the maze, 75 % of exploration-edge steps ended
+# puddle, where every path is long: late on the maze, 78 % of exploration-edge steps ended
 # in a puddle (benchmarks/exploration_time.py). With shortcut_new_states: the maze's median
 # final gap 3.11 -> 2.28 % (seeds 0-9) and 2.86 -> 2.65 % (seeds 10-19), puddle's 1.57 ->
 # 1.35 %, better on 26 of the 30 seeds (README, Results).
