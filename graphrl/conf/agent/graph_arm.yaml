@@ -17,8 +17,5 @@ neighbour_radius: 0.35
 # into the same obstacle from neighbouring nodes (measured: 2,640 blocked moves in 900 s)
 dead_end_radius: 0.05
 dead_end_angle: 45.0
-# the two additions of 2026-12-17 (bound_exploration_edges, shortcut_new_states) were
-# measured on the puddle worlds only; Fig. 5 was run without them, so they stay off here
-# until the arm's 10 seeds say otherwise (README, Fig. 5)
-bound_exploration_edges: false
-shortcut_new_states: false
+# the two additions of 2026-12-17 (bound_exploration_edges, shortcut_new_states) are on, as
+# in `graph`: over Fig. 5's 10 seeds the median gap 6.50 -> 6.17 %, better on 7 (README, Fig. 5)
