@@ -149,6 +149,23 @@ def test_completion_marker_is_run_json_written_last(finished, tmp_path):
     assert not run_completed(tmp_path, cfg)               # nothing there
 
 
+def test_a_switch_added_since_a_run_counts_as_what_the_run_did(finished, tmp_path):
+    import shutil
+
+    cfg, run = finished
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    meta = json.loads((copy / "run.json").read_text())
+    # a run from before `shortcut_new_states` existed ran without it (`_upgrade`: false)
+    del meta["config"]["agent"]["shortcut_new_states"]
+    meta["config"]["oracle"]["cache_dir"] = str(tmp_path / "elsewhere")  # not a result
+    (copy / "run.json").write_text(json.dumps(meta))
+    off, on = cfg.copy(), cfg.copy()
+    off.agent.shortcut_new_states, on.agent.shortcut_new_states = False, True
+    assert run_completed(copy, off)
+    assert not run_completed(copy, on)
+
+
 def test_precheck_counts_completed_jobs_in_one_line(finished, tmp_path, capsys):
     import shutil
 

@@ -177,7 +177,7 @@ def check_config(cfg: DictConfig, task: Task | None = None) -> None:
 
 # what a run's result does not depend on: left out of the fingerprint that decides whether
 # a finished run may be skipped when its sweep is re-run
-RESUME_IGNORES = ("progress",)
+RESUME_IGNORES = ("progress", "oracle.cache_dir")
 
 
 def run_completed(run_dir: Path, cfg: DictConfig | dict) -> bool:
@@ -190,9 +190,12 @@ def run_completed(run_dir: Path, cfg: DictConfig | dict) -> bool:
         meta = read_json(path)
     except RunFileError:
         return False
-    return (run_status(meta) == COMPLETED and "config" in meta
-            and fingerprint(meta["config"], RESUME_IGNORES)
-            == fingerprint(plain(cfg), RESUME_IGNORES))
+    if run_status(meta) != COMPLETED or "config" not in meta:
+        return False
+    # a switch added since the run was made counts as what the run did (`_upgrade`): a
+    # new addition that is off leaves every finished run valid
+    stored = plain(_upgrade(OmegaConf.create(meta["config"])))
+    return fingerprint(stored, RESUME_IGNORES) == fingerprint(plain(cfg), RESUME_IGNORES)
 
 
 class Interrupted(KeyboardInterrupt):
