@@ -126,8 +126,10 @@ class ExplorationScorer:
         # V̂ at the nodes, once: the GP needs it at every training point of every query
         self._node_v_hat = np.append(self._node_v_hat, self.prior.optimistic_value(x[None]))
 
-    def gp_predict(self, points: np.ndarray) -> GPPrediction:
-        """V̂ posterior from the task values V of the nearest nodes (local GP)."""
+    def gp_predict(self, points: np.ndarray,
+                   v_hat: np.ndarray | None = None) -> GPPrediction:
+        """V̂ posterior from the task values V of the nearest nodes (local GP); `v_hat` is
+        the prior's V̂ at the points, if the caller has it already."""
         g = self.graph
         idx = g.k_nearest_ids(points, self.gp_neighbours)
         train_x = g.positions[idx]
@@ -135,8 +137,10 @@ class ExplorationScorer:
         train_y = self.value(idx)
         # nodes that cannot reach any terminal carry no information beyond the prior
         train_y = np.where(np.isfinite(train_y), train_y, prior_train)
-        return local_gp(points, train_x, train_y, self.prior.optimistic_value(points),
-                        prior_train, self.beta, self.gp_noise)
+        if v_hat is None:
+            v_hat = self.prior.optimistic_value(points)
+        return local_gp(points, train_x, train_y, v_hat, prior_train, self.beta,
+                        self.gp_noise)
 
     def exploration_score(self, candidates: np.ndarray, parent: int) -> Score:
         """Line 7: σ(x̃) and var_σ(x̃) of candidates created at node `parent`."""
@@ -146,7 +150,8 @@ class ExplorationScorer:
         """exploration_score of candidates, each with its own parent node."""
         if not len(candidates):
             return Score.empty()
-        pred = self.gp_predict(candidates)
+        prior_v_hat = self.prior.optimistic_value(candidates)
+        pred = self.gp_predict(candidates, prior_v_hat)
         # with an unknown goal only visited states may be tested for membership
         in_goal = (self.prior.in_goal(candidates) if self.prior.goal_known
                    else np.zeros(len(candidates), dtype=bool))
@@ -155,7 +160,7 @@ class ExplorationScorer:
         # Off, the mean is only kept <= 0 (every reward is negative, and the planners need
         # exit costs >= 0: a mean above 0 stopped 22 of 40 runs of graph_paper)
         v_hat = (np.where(in_goal, 0.0,
-                          np.minimum(pred.mean, self.prior.optimistic_value(candidates)))
+                          np.minimum(pred.mean, prior_v_hat))
                  if self.bound_mean else np.minimum(pred.mean, 0.0))
         var = pred.var
         for rule in self.variance_rules:
