@@ -67,3 +67,22 @@ def test_sweep_progress_counts_the_jobs(overrides, n):
         cfg = compose(config_name="train", overrides=fixed, return_hydra_config=True)
     cfg.hydra.overrides.task = overrides  # what Hydra records from the command line
     assert count_jobs(cfg) == n
+
+
+def test_sweep_progress_counts_skipped_jobs_and_nested_runs(tmp_path):
+    import os
+    import time
+
+    from graphrl.app.callbacks import jobs_done
+
+    old = tmp_path / "puddle" / "none_s0" / "run.json"   # a resumed job: written before
+    old.parent.mkdir(parents=True)
+    old.write_text("{}")
+    past = time.time() - 100
+    os.utime(old, (past, past))
+    start = time.time() - 10
+    new = tmp_path / "puddle_maze" / "none_s1" / "run.json"  # nested, written since
+    new.parent.mkdir(parents=True)
+    new.write_text("{}")
+    assert jobs_done(tmp_path, start, skipped=0) == 1
+    assert jobs_done(tmp_path, start, skipped=1) == 2

@@ -235,6 +235,10 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
     if done:
         typer.echo(f"resume: {done} of {len(jobs)} jobs already completed in {sweep_dir}: "
                    f"skipping them, running the other {len(jobs) - done}")
+    if config_name == "train" and prepare:
+        from graphrl.app.callbacks import SKIPPED_ENV
+
+        os.environ[SKIPPED_ENV] = str(done)  # the progress line counts them as done
     # the oracle of each distinct task, here and once, before any job starts
     for job, cfg, task in oracles.values():
         try:

@@ -8,9 +8,9 @@ defaults:
 
 name: graph_paper
 # ε of line 13, chosen by a sweep over {0, 0.05, 0.1, 0.2}, 5 seeds each on puddle_maze and
-# puddle (experiment=graph_paper_epsilon, docs/fig3_maze.md): 0.05 had the lowest median
-# final gap on both worlds (maze 5.52 % against 6.14 / 6.17 / 6.36 %; puddle 2.75 % against
-# 4.72 / 5.65 / 4.90 %), and the only one with every puddle seed within 5 %.
+# puddle (experiment=graph_paper_epsilon, docs/fig3_maze.md): on puddle 0.05 had the lowest
+# median final gap by far (2.75 % against 4.72 / 5.65 / 4.90 %) and the only one with every
+# seed within 5 %; on the maze it was second to 0.1 (5.52 % against 4.49 %, overlapping).
 epsilon: 0.05
 goal_bias: false            # §4.1 samples candidates only by random steps
 shortcut_candidates: 0      # ... and no chord candidates on the best path
