@@ -46,5 +46,7 @@ def test_run_graphs_rebuilds_the_history_from_the_node_order(tmp_path):
     write_table(metrics_table(rows), tmp_path / "metrics.parquet")
     (tmp_path / "run.json").write_text(json.dumps({"training_time": 300.5}))
     got = [(label, t, len(p)) for label, t, p in pl.run_graphs(tmp_path)]
-    assert got == [("first goal", 150.0, 12), ("100", 100.0, 5), ("200", 200.0, 12),
+    # 100 s lies before the first goal (150 s): its graph would be the one of 90 s, or of
+    # 0 s where evaluations lie far apart, so the "first goal" row stands for it
+    assert got == [("first goal", 150.0, 12), ("200", 200.0, 12),
                    ("end", pytest.approx(300.0), 30)]

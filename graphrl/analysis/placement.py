@@ -94,9 +94,13 @@ def run_graphs(run_dir: Path, times=TIMES) -> list[tuple[str, float, np.ndarray]
     goal = np.flatnonzero(m.column(2).to_numpy(zero_copy_only=False))
     if len(goal):
         out.append(("first goal", float(t_eval[goal[0]]), pos[: int(n_eval[goal[0]])]))
+    # a time's graph is the one of the last evaluation before it; before the first goal
+    # evaluations can lie far apart (episodes run to their time limit), so that graph
+    # could be much older than the time: the "first goal" row stands for that phase
+    first_goal = t_eval[goal[0]] if len(goal) else -np.inf
     for t in times:
         before = np.flatnonzero(t_eval <= t + 1e-9)
-        if len(before) and t < t_eval.max():
+        if len(before) and t < t_eval.max() and t >= first_goal:
             out.append((f"{t:g}", float(t), pos[: int(n_eval[before[-1]])]))
     out.append(("end", float(np.round(t_eval.max())), pos))
     return out
