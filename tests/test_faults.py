@@ -450,6 +450,14 @@ def test_failing_job_does_not_take_the_others_down(tmp_path):
                     f"hydra.sweep.dir={sweep}", *fast(tmp_path), cwd=tmp_path, env=_env())
     assert again.returncode == 0, again.stderr
     assert "resume: 2 of 3 jobs already completed" in again.stdout
+    # once more: every job is there, so nothing is launched and nothing is rewritten
+    before = (sweep / "1_graph_s1" / "run.json").stat().st_mtime_ns
+    third = graphrl("train", "-m", "seed=0,1,2", "train.max_training_time=10",
+                    f"hydra.sweep.dir={sweep}", *fast(tmp_path), cwd=tmp_path, env=_env())
+    assert third.returncode == 0, third.stderr
+    assert "nothing to run: every job of the sweep has completed" in third.stdout
+    assert "jobs done" not in third.stderr + third.stdout  # no job was launched
+    assert (sweep / "1_graph_s1" / "run.json").stat().st_mtime_ns == before
 
 
 @pytest.mark.slow

@@ -77,6 +77,7 @@ class Job:
     overrides: list[str]
     out: Path | None  # its run directory (None if it could not be resolved)
     swept: frozenset[str] = frozenset()  # the keys the sweep varies: they name the job
+    completed: bool = False  # a finished run of exactly this config is there already
 
     @property
     def name(self) -> str:
@@ -229,6 +230,7 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
             continue
         if job.out is not None and run_completed(job.out, cfg):
             done += 1
+            job.completed = True
         else:
             key = json.dumps([task_spec(cfg), plain(cfg.oracle)], sort_keys=True)
             oracles.setdefault(key, (job, cfg, task))
@@ -409,6 +411,10 @@ def train(ctx: typer.Context) -> None:
     checked = precheck("train", list(ctx.args))
     from graphrl.app.main import train_main
 
+    if checked and checked[0] and all(job.completed for job in checked[0]):
+        # a resumed sweep with nothing left: launching it would only skip every job
+        typer.echo("nothing to run: every job of the sweep has completed")
+        return
     _hand_to_hydra(train_main, "train", _with_pin(list(ctx.args), checked))
     if checked:
         report_jobs(checked[0])
