@@ -483,8 +483,9 @@ def test_bound_gp_mean_switch(compose_cfg, puddle_task, bound, monkeypatch):
     v_hat = prior.optimistic_value(pts)
     # a GP whose weights extrapolate 0.5 above the optimistic bound
     monkeypatch.setattr(agent.scorer, "gp_predict",
-                        lambda p: GPPrediction(mean=prior.optimistic_value(p) + 0.5,
-                                               var=np.ones(len(p))))
+                        lambda p, v_hat=None: GPPrediction(
+                            mean=prior.optimistic_value(p) + 0.5,
+                            var=np.ones(len(p))))
     score = agent.scorer.exploration_score(pts, 0)
     r_hat = -prior.controller.planned_duration(agent.graph.positions[[0, 0]], pts)
     # off: the raw mean, only kept <= 0 (the planners need exit costs >= 0)
