@@ -50,7 +50,8 @@ class GraphAgent:
         self.graph = StateGraph(prior.dim)
         self.queue = ExplorationQueue(prior.dim)
         self.planners = GraphPlanners(self.graph, params.goal_ends_exploration,
-                                      params.bound_exploration_edges)
+                                      params.bound_exploration_edges,
+                                      params.eligible_sigma_max)
         # the additions: None when switched off, so with all off only Algorithm 1 runs
         self.goal_bias = GoalBias(prior) if params.goal_bias and prior.goal_known else None
         self.cones = (BlockedCones(self.graph, self.queue, self.planners,

@@ -32,6 +32,7 @@ class GraphAgentParams:
     link_came_from: bool      # addition: a new node always links to the node it came from
     bound_gp_mean: bool       # addition: GP mean capped at V̂, and 0 inside the goal
     bound_exploration_edges: bool  # addition: an exploration edge must beat the best return
+    eligible_sigma_max: bool  # addition: σ_max of θσ over the items that may be targets only
     schedule: ExplorationSchedules
     kind: str = "graph"
 

@@ -26,10 +26,12 @@ class GraphPlanners:
     """V, V^exp and C over one StateGraph, and the replan sequence of line 12."""
 
     def __init__(self, graph: StateGraph, goal_ends_exploration: bool = True,
-                 bound_exploration_edges: bool = False) -> None:
+                 bound_exploration_edges: bool = False, eligible_sigma_max: bool = False) -> None:
         self.graph = graph
         # addition (bound_exploration_edges): see `edge_floor`
         self.bound_exploration_edges = bound_exploration_edges
+        # addition (eligible_sigma_max): σ_max of θσ only over the items that may be targets
+        self.eligible_sigma_max = eligible_sigma_max
         arrays = graph.arrays
         self.V = PrioritizedSweeping(arrays)
         # addition (goal_ends_exploration): an episode ends at a goal node, so V^exp has no
@@ -92,7 +94,8 @@ class GraphPlanners:
         if rescore is not None:
             rescore()  # addition (rescore_targets): the targets re-scored with today's V
         path_value = self.path_value(slice(None))
-        queue.select_targets(path_value, theta_sigma, stale_edges, self.edge_floor(path_value))
+        queue.select_targets(path_value, theta_sigma, stale_edges, self.edge_floor(path_value),
+                             self.eligible_sigma_max)
         self.set_exits(queue)
         self.V.replan()
         self.V_exp.replan()

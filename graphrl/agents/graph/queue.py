@@ -145,8 +145,11 @@ class ExplorationQueue:
 
     def select_targets(self, path_value: np.ndarray, theta_sigma: float,
                        stale_edges: Callable[[np.ndarray], np.ndarray],
-                       edge_floor: float = -np.inf) -> None:
+                       edge_floor: float = -np.inf, eligible_max: bool = False) -> None:
         """The targets: active items with σ >= σ_max - θσ (exploration edges also > edge_floor).
+
+        With `eligible_max`, σ_max is the best σ among the items that may be targets (an
+        exploration edge at or below the floor does not count), else among all active items.
 
         σ = c(x^S, parent) + exit reward: the path part follows the visited graph as it
         improves; the exit reward (V̂ or V at insertion) stays as it was scored. An
@@ -160,7 +163,8 @@ class ExplorationQueue:
             # one compiled pass: σ of the active items, σ_max, the targets (same floats)
             targets, edge_targets = _targets(self.active, self.parent, self.exit_value,
                                              self.kind, self.sigma, path_value,
-                                             float(theta_sigma), n, float(edge_floor))
+                                             float(theta_sigma), n, float(edge_floor),
+                                             eligible_max)
             if not targets.any():
                 break
             stale = stale_edges(edge_targets)
@@ -198,12 +202,13 @@ class ExplorationQueue:
 
 @njit(cache=True)
 def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: float, n: int,
-             edge_floor: float):
+             edge_floor: float, eligible_max: bool):
     """σ = c(x^S, parent) + exit value of every active item (written to ``sigma``), then
     the targets: the active items with σ >= σ_max - θσ (none if nothing is active; an
     exploration edge also needs σ > edge_floor), and
     which of them are exploration edges (ascending ids). σ_max is NaN if any σ is, as
-    numpy's max would make it, so that no item is a target then."""
+    numpy's max would make it, so that no item is a target then. With eligible_max, an
+    exploration edge at or below edge_floor does not count towards σ_max."""
     best = -np.inf
     n_active = 0
     has_nan = False
@@ -214,7 +219,7 @@ def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: f
             n_active += 1
             if v != v:
                 has_nan = True
-            elif v > best:
+            elif v > best and not (eligible_max and kind[i] == EDGE and v <= edge_floor):
                 best = v
     targets = np.zeros(n, dtype=np.bool_)
     edges = np.empty(n, dtype=np.int64)

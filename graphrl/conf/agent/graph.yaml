@@ -51,6 +51,11 @@ bound_gp_mean: true
 # final gap 3.11 -> 2.28 % (seeds 0-9) and 2.86 -> 2.65 % (seeds 10-19), puddle's 1.57 ->
 # 1.35 %, better on 26 of the 30 seeds (README, Results).
 bound_exploration_edges: true
+# σ_max, the top of the θσ window, is the best σ among the items that may be targets. Off,
+# an exploration edge below the edge bound still sets σ_max: late in a run such edges (σ at
+# the best return) hold σ_max while every exploration node lies more than θσ below it, so Q
+# has no targets at all (puddle seed 0: none from 46 s of training on).
+eligible_sigma_max: false
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false

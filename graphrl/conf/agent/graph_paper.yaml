@@ -23,4 +23,5 @@ goal_ends_exploration: false  # V^exp and the exploration edges treat goal nodes
 link_came_from: false       # §4.6: edges only to and from nodes in the neighbourhood
 bound_gp_mean: false        # §4.2: the GP posterior mean as it is
 bound_exploration_edges: false  # §4.6: an edge that shortens the path to its end is a target
+eligible_sigma_max: false   # §4.3: σ_max over all of Q
 rescore_targets: false      # §4.3: a candidate is scored once
