@@ -69,8 +69,8 @@ def main() -> None:
         _, meta = load_run(run)
         opt, final = meta["oracle"]["optimal_return"], meta["final_return"]
         _, replayed, _ = node_set_optimum(run, radius)
-        gap = lambda r: 100 * (opt - r) / abs(opt)  # noqa: E731
-        print(f"| {run} | {final:.4f} | {gap(final):.2f} | {replayed:.4f} | {gap(replayed):.2f} |")
+        gap, gap_nodes = (100 * (opt - r) / abs(opt) for r in (final, replayed))
+        print(f"| {run} | {final:.4f} | {gap:.2f} | {replayed:.4f} | {gap_nodes:.2f} |")
 
 
 if __name__ == "__main__":

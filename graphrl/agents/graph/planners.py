@@ -112,6 +112,12 @@ class GraphPlanners:
         """
         if not self.bound_exploration_edges:
             return -np.inf
+        return self.best_return(path_value)
+
+    def best_return(self, path_value: np.ndarray | None = None) -> float:
+        """The best return found so far: c(x^S, ·) at a goal node (-inf before the first)."""
+        if path_value is None:
+            path_value = self.path_value(slice(None))
         goals = np.flatnonzero(self.graph.arrays.goal[: self.graph.n_nodes])
         return float(np.max(path_value[goals])) if len(goals) else -np.inf
 
