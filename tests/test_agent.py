@@ -347,6 +347,23 @@ def test_an_exploration_edge_below_the_edge_floor_is_no_target():
     assert q.in_targets[:3].tolist() == [True, True, False]
 
 
+def test_an_edge_below_the_floor_sets_sigma_max_only_without_eligible_max():
+    from graphrl.agents.graph.queue import ExplorationQueue
+
+    q = ExplorationQueue(2)
+    path_value = np.array([-1.0])
+    # σ: node -1.3, edge -1.1; the best return so far is -1.1, so the edge is no target
+    q.insert_exploration_node(0, np.zeros((1, 2)), np.zeros(1), np.array([-0.3]))
+    q.insert_exploration_edge(0, 0, np.ones(2), 0.0, -0.1)
+    stale = lambda ids: np.zeros(0, dtype=np.int64)  # noqa: E731
+    # θσ = 0.1: with σ_max = -1.1 (the edge) the node lies outside the window
+    q.select_targets(path_value, 0.1, stale, edge_floor=-1.1)
+    assert q.in_targets[:2].tolist() == [False, False]
+    # eligible_max: σ_max = -1.3, the node's own
+    q.select_targets(path_value, 0.1, stale, edge_floor=-1.1, eligible_max=True)
+    assert q.in_targets[:2].tolist() == [True, False]
+
+
 @pytest.mark.parametrize("bound", [True, False])
 def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
     agent = trained_agent(compose_cfg, puddle_task,
