@@ -403,6 +403,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("shortcut_new_states", False)
         cfg.agent.setdefault("bound_exploration_edges", False)
         cfg.agent.setdefault("eligible_sigma_max", False)
+        cfg.agent.setdefault("bound_edge_rewards", False)
     for marker, kind, grids in _OLD_TASK_KINDS:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind

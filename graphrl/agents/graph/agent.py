@@ -70,7 +70,8 @@ class GraphAgent:
                                         self.planners.path_value, rules, params.bound_gp_mean)
         self.insertion = GraphInsertion(prior, self.graph, self.planners, self.queue,
                                         self.scorer, params.neighbour_radius, params.beta,
-                                        params.goal_ends_exploration, params.link_came_from)
+                                        params.goal_ends_exploration, params.link_came_from,
+                                        params.bound_edge_rewards)
         self.shortcuts = (ShortcutCandidates(prior, rng, self.graph, self.planners,
                                              params.shortcut_candidates, params.shortcut_span,
                                              params.shortcut_new_states)

@@ -35,13 +35,14 @@ class GraphInsertion:
     def __init__(self, prior: Prior, graph: StateGraph, planners: GraphPlanners,
                  queue: ExplorationQueue, scorer: ExplorationScorer, neighbour_radius: float,
                  beta: float, goal_ends_exploration: bool = True,
-                 link_came_from: bool = True) -> None:
+                 link_came_from: bool = True, bound_edge_rewards: bool = False) -> None:
         self.prior, self.graph, self.planners = prior, graph, planners
         self.queue, self.scorer = queue, scorer
         self.controller = prior.controller
         self.neighbour_radius, self.beta = neighbour_radius, beta
         self.goal_ends_exploration = goal_ends_exploration
         self.link_came_from = link_came_from
+        self.bound_edge_rewards = bound_edge_rewards  # addition: see update_edge
 
     def add_node(self, x: np.ndarray) -> int:
         i = self.graph.add_node(x, bool(self.prior.in_goal(x)))
@@ -84,8 +85,18 @@ class GraphInsertion:
         q.deactivate(near[var <= theta_exp_min])
 
     def update_edge(self, x: int, y: int, reward: float) -> None:
-        """Lines 22/25: the observed reward replaces the optimistic one (a running mean)."""
+        """Lines 22/25: the observed reward replaces the optimistic one (a running mean).
+
+        Addition (`bound_edge_rewards`): the observation is capped at r̂(x, y), the local
+        model's reward for the edge's own ends. Line 20 makes an arrival within δ of y
+        arrive at y, so a move that stopped short of y is recorded with less time than the
+        edge takes; the best path then collects such edges, and its recorded return beats
+        its replay (`puddle`, 2700 s: by 1-2 %, README "Why the path stops improving").
+        """
         g = self.graph
+        if self.bound_edge_rewards:
+            r_hat = -float(self.controller.planned_duration(g.positions[x], g.positions[y]))
+            reward = min(reward, r_hat)
         e = g.edge_id(x, y)
         if e is None:
             e = g.add_edge(x, y, reward, visited=True)

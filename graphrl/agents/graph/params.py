@@ -33,6 +33,7 @@ class GraphAgentParams:
     bound_gp_mean: bool       # addition: GP mean capped at V̂, and 0 inside the goal
     bound_exploration_edges: bool  # addition: an exploration edge must beat the best return
     eligible_sigma_max: bool  # addition: σ_max of θσ over the items that may be targets only
+    bound_edge_rewards: bool  # addition: an observed edge reward is capped at r̂ of its ends
     schedule: ExplorationSchedules
     kind: str = "graph"
 

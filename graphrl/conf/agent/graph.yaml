@@ -56,6 +56,10 @@ bound_exploration_edges: true
 # the best return) hold σ_max while every exploration node lies more than θσ below it, so Q
 # has no targets at all (puddle seed 0: none from 46 s of training on).
 eligible_sigma_max: false
+# An observed edge reward is capped at r̂(x, y), the local model's (optimistic) reward for
+# the edge's own ends: line 20 snaps an arrival within δ to the node, so a move that
+# stopped short of it is recorded as quicker than the edge can be.
+bound_edge_rewards: false
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false

@@ -24,4 +24,5 @@ link_came_from: false       # §4.6: edges only to and from nodes in the neighbo
 bound_gp_mean: false        # §4.2: the GP posterior mean as it is
 bound_exploration_edges: false  # §4.6: an edge that shortens the path to its end is a target
 eligible_sigma_max: false   # §4.3: σ_max over all of Q
+bound_edge_rewards: false   # §4.6 update_edge: the observed reward as it is
 rescore_targets: false      # §4.3: a candidate is scored once
