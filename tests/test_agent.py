@@ -365,6 +365,23 @@ def test_an_edge_below_the_floor_sets_sigma_max_only_without_eligible_max():
 
 
 @pytest.mark.parametrize("bound", [True, False])
+def test_bound_edge_rewards_caps_a_snapped_arrival(compose_cfg, puddle_task, bound):
+    cfg = compose_cfg(f"agent.bound_edge_rewards={str(bound).lower()}")
+    agent = make_agent(agent_params(cfg), puddle_task.prior, np.random.default_rng(0))
+    g = agent.graph
+    a = agent.insert_new_node(np.array([0.7, 0.5]), came_from=0).node
+    b = agent.insert_new_node(np.array([0.72, 0.5]), came_from=a).node
+    # a move that stopped 0.005 short of b (within δ: line 20 makes it b) took 0.015 s
+    agent.update_edge(a, b, -0.015)
+    e = g.edge_id(a, b)
+    assert g.visited[e]
+    # r̂(a, b) = -0.02: no move from a to b can be quicker than the edge is long
+    assert g.reward[e] == pytest.approx(-0.02 if bound else -0.015)
+    agent.update_edge(a, b, -0.05)  # a slower observation is kept as it is (running mean)
+    assert g.reward[e] == pytest.approx((-0.02 if bound else -0.015) / 2 - 0.025)
+
+
+@pytest.mark.parametrize("bound", [True, False])
 def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
     agent = trained_agent(compose_cfg, puddle_task,
                           f"agent.bound_exploration_edges={str(bound).lower()}", episodes=15)
