@@ -58,8 +58,13 @@ bound_exploration_edges: true
 eligible_sigma_max: false
 # An observed edge reward is capped at r̂(x, y), the local model's (optimistic) reward for
 # the edge's own ends: line 20 snaps an arrival within δ to the node, so a move that
-# stopped short of it is recorded as quicker than the edge can be.
-bound_edge_rewards: false
+# stopped short of it is recorded as quicker than the edge can be, and the best path
+# collects such edges. At 900 s it changes no `puddle` seed (bit-identical metrics) and 2
+# of 10 maze seeds (median 2.28 -> 2.19 %); in runs that keep exploring (θexp_min ending
+# at 0.0005, 2700 s) the recorded best return beat its replay by 1-2 % without it, and the
+# median gap rose from 1.14 to 1.70 %; with it record and replay agree and 1.14 % holds
+# (README, "Why the path stops improving").
+bound_edge_rewards: true
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false

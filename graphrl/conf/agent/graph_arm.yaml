@@ -19,3 +19,5 @@ dead_end_radius: 0.05
 dead_end_angle: 45.0
 # the two additions of 2026-12-17 (bound_exploration_edges, shortcut_new_states) are on, as
 # in `graph`: over Fig. 5's 10 seeds the median gap 6.50 -> 6.17 %, better on 7 (README, Fig. 5)
+# bound_edge_rewards (graph.yaml) is not yet measured on the arm: off here until it is
+bound_edge_rewards: false
