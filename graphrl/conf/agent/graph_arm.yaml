@@ -19,5 +19,6 @@ dead_end_radius: 0.05
 dead_end_angle: 45.0
 # the two additions of 2026-12-17 (bound_exploration_edges, shortcut_new_states) are on, as
 # in `graph`: over Fig. 5's 10 seeds the median gap 6.50 -> 6.17 %, better on 7 (README, Fig. 5)
-# bound_edge_rewards (graph.yaml) is not yet measured on the arm: off here until it is
-bound_edge_rewards: false
+# bound_edge_rewards is on, as in `graph` (graph.yaml says why): on the arm 4.6-6.9 % of the
+# visited edges had been recorded above r̂. Over Fig. 5's 10 seeds: 10/10 reach the goal
+# (was 9/10), median gap 6.17 -> 4.09 %, median first goal 705 -> 343 s (README, Fig. 5)
