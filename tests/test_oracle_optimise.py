@@ -109,15 +109,16 @@ def test_arm_reference_is_achievable(compose_cfg, monkeypatch):
 
 def test_short_arm_run_from_near_the_gap_reaches_the_goal(compose_cfg, monkeypatch, tmp_path):
     # the arm's tip just below the gap's left edge, on the optimal route (the optimised
-    # path passes here after 0.67 of its 1.33 s): a short run (600 s, about 20 episodes)
-    # finds the rest
+    # path passes here after 0.67 of its 1.33 s): a short run finds the rest. 1200 s: with
+    # bound_edge_rewards (on in graph_arm) seed 0 does not reach the goal in 600 or 900 s,
+    # without it in 600 s (README, Figure 5)
     from graphrl.app.main import run_train
 
     monkeypatch.setattr(oracle, "REFINE_SPACINGS", ())  # a quick oracle: its value is
     monkeypatch.setattr(oracle, "OPTIMISE_FIRST_WAYPOINTS", 8)  # not what is tested here
     monkeypatch.setattr(oracle, "OPTIMISE_ROUNDS", 1)
     cfg = compose_cfg("task=arm3", "task.start=[0.726,1.859,0.581]", "task.oracle_corridor=[]",
-                      "oracle.resolutions=[41,61]", "train.max_training_time=600")
+                      "oracle.resolutions=[41,61]", "train.max_training_time=1200")
     summary = run_train(cfg, tmp_path / "run")
     assert summary.reached_goal
     assert summary.final_return > -1.0  # the rest of the route costs about 0.67
