@@ -561,8 +561,9 @@ def test_killed_sweep_rerun_gives_the_same_tables(tmp_path):
 
 
 def test_an_interrupt_inside_compiled_code_stays_an_interrupt():
-    """Ctrl-C landing inside a numba call surfaces as SystemError caused by the interrupt;
-    the run must still stop as interrupted (seen once in CI), and other SystemErrors pass."""
+    """Ctrl-C landing inside a numba call surfaces as SystemError caused by the interrupt,
+    once or twice wrapped; the run must still stop as interrupted (both seen in CI), and
+    other SystemErrors pass."""
     from graphrl.app.main import interrupt_unwrapped
 
     def compiled_call_interrupted():
@@ -571,9 +572,20 @@ def test_an_interrupt_inside_compiled_code_stays_an_interrupt():
         except KeyboardInterrupt as err:
             raise SystemError("CPUDispatcher returned a result with an exception set") from err
 
-    with pytest.raises(KeyboardInterrupt):
-        with interrupt_unwrapped():
+    def unpickle_callback_interrupted():
+        # seen in CI: the signal landed in numba's _numba_unpickle callback, so the
+        # interrupt sits two SystemErrors deep
+        try:
             compiled_call_interrupted()
+        except SystemError as err:
+            raise SystemError("CPUDispatcher(<function _targets>) returned a result with an "
+                              "exception set") from err
+
+    for call in (compiled_call_interrupted, unpickle_callback_interrupted):
+        with pytest.raises(KeyboardInterrupt) as caught:
+            with interrupt_unwrapped():
+                call()
+        assert caught.value.args == ("SIGINT",)
     with pytest.raises(SystemError):
         with interrupt_unwrapped():
             raise SystemError("something else")

@@ -228,12 +228,19 @@ def interrupts() -> Iterator[None]:
 @contextlib.contextmanager
 def interrupt_unwrapped() -> Iterator[None]:
     """An interrupt that lands inside a compiled (numba) call surfaces as a SystemError
-    ("... returned a result with an exception set") caused by the KeyboardInterrupt:
+    ("... returned a result with an exception set") caused, perhaps through further
+    SystemErrors, by the KeyboardInterrupt:
     re-raise the interrupt itself, so the run stops as interrupted, not as failed."""
     try:
         yield
     except SystemError as err:
-        cause = err.__cause__ or err.__context__
+        # the interrupt may sit several SystemErrors deep (a dispatcher wrapping numba's
+        # own unpickle callback, which the signal landed in)
+        cause: BaseException | None = err
+        seen = 0
+        while isinstance(cause, SystemError) and seen < 16:
+            cause = cause.__cause__ or cause.__context__
+            seen += 1
         if isinstance(cause, KeyboardInterrupt):
             raise KeyboardInterrupt(*cause.args) from None
         raise
@@ -275,7 +282,8 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     agent_rng, run_rng = np.random.default_rng(seed).spawn(2)
     agent = make_agent(params, task.prior, agent_rng)
     try:
-        oracle = optimal_return(cfg, task)
+        with interrupt_unwrapped():
+            oracle = optimal_return(cfg, task)
     except KeyboardInterrupt:
         write_json({"status": INTERRUPTED, "seed": seed, "config": plain(cfg),
                     "training_time": 0.0, "episodes": 0}, out / "run.json")
