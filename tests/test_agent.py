@@ -381,6 +381,20 @@ def test_bound_edge_rewards_caps_a_snapped_arrival(compose_cfg, puddle_task, bou
     assert g.reward[e] == pytest.approx((-0.02 if bound else -0.015) / 2 - 0.025)
 
 
+@pytest.mark.parametrize("factor", [1.0, 0.1])
+def test_path_refinement_lowers_theta_exp_min_on_the_best_path_only(compose_cfg, puddle_task,
+                                                                     factor):
+    agent = trained_agent(compose_cfg, puddle_task, f"agent.path_refinement={factor}",
+                          episodes=15)
+    path = agent.planners.best_path()
+    assert len(path) > 2  # a goal was found
+    theta = agent._sched(agent.p.schedule.theta_exp_min)
+    off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
+    assert len(off_path)
+    assert agent.theta_exp_min(int(off_path[0])) == theta
+    assert agent.theta_exp_min(int(path[1])) == pytest.approx(theta * factor)
+
+
 @pytest.mark.parametrize("bound", [True, False])
 def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
     agent = trained_agent(compose_cfg, puddle_task,

@@ -412,6 +412,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("bound_exploration_edges", False)
         cfg.agent.setdefault("eligible_sigma_max", False)
         cfg.agent.setdefault("bound_edge_rewards", False)
+        cfg.agent.setdefault("path_refinement", 1.0)
     for marker, kind, grids in _OLD_TASK_KINDS:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind

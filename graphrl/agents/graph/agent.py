@@ -102,7 +102,7 @@ class GraphAgent:
             if self.shortcuts is not None:
                 candidates = np.vstack([candidates, self.shortcuts.candidates(x)])
             score = self.scorer.exploration_score(candidates, x)        # line 7
-            keep = score.var > self._sched(self.p.schedule.theta_exp_min)        # line 8
+            keep = score.var > self.theta_exp_min(x)                           # line 8
             if self.shortcuts is not None:
                 # a shortcut lies next to the node it would replace, so its variance is
                 # low by construction: the density test would reject nearly every one
@@ -136,6 +136,18 @@ class GraphAgent:
         if self.cones is not None:
             keep &= ~self.cones.in_cone(here, cand)
         return cand[keep]
+
+    def theta_exp_min(self, x: int) -> float:
+        """Line 8's density threshold for the candidates sampled at node x.
+
+        Addition (path_refinement < 1): at a node of the best path it is lower by that
+        factor, so refinement concentrates along the path as θexp_min falls (the paper's
+        "refinement in critical regions"), while exploration elsewhere keeps the schedule's.
+        """
+        theta = self._sched(self.p.schedule.theta_exp_min)
+        if self.p.path_refinement < 1.0 and bool(np.any(self.planners.best_path() == x)):
+            theta *= self.p.path_refinement
+        return theta
 
     def replan(self) -> None:
         """Line 12: [V, V^exp, Q] = replan(G)."""

@@ -34,6 +34,7 @@ class GraphAgentParams:
     bound_exploration_edges: bool  # addition: an exploration edge must beat the best return
     eligible_sigma_max: bool  # addition: σ_max of θσ over the items that may be targets only
     bound_edge_rewards: bool  # addition: an observed edge reward is capped at r̂ of its ends
+    path_refinement: float    # addition: θexp_min times this at the best path's nodes (1: off)
     schedule: ExplorationSchedules
     kind: str = "graph"
 
@@ -45,3 +46,4 @@ class GraphAgentParams:
         in_range(self, "dead_end_angle", 0.0, 90.0, hi_open=True)
         at_least(self, "shortcut_candidates", 0)
         at_least(self, "shortcut_span", 2)
+        in_range(self, "path_refinement", 0.0, 1.0, lo_open=True)

@@ -65,6 +65,12 @@ eligible_sigma_max: false
 # median gap rose from 1.14 to 1.70 %; with it record and replay agree and 1.14 % holds
 # (README, "Why the path stops improving").
 bound_edge_rewards: true
+# Line 8's θexp_min is this factor lower for the candidates sampled at a node of the best
+# path: late in a run the path's neighbourhood is dense at β, and 99.98 % of its
+# candidates fail the density test (README, "Why the path stops improving"). A lower
+# floor everywhere helped `puddle` but not the maze, where it also admits candidates off
+# the route. 1: off (one θexp_min for every candidate, as §4.2).
+path_refinement: 1.0
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false
