@@ -68,9 +68,11 @@ bound_edge_rewards: true
 # Line 8's θexp_min is this factor lower for the candidates sampled at a node of the best
 # path: late in a run the path's neighbourhood is dense at β, and 99.98 % of its
 # candidates fail the density test (README, "Why the path stops improving"). A lower
-# floor everywhere helped `puddle` but not the maze, where it also admits candidates off
-# the route. 1: off (one θexp_min for every candidate, as §4.2).
-path_refinement: 1.0
+# floor everywhere (θexp_min ending at 0.0005) helped `puddle` but not the maze, where it
+# also admits candidates off the route. 0.1 on the path only, 10 seeds, 900 s: `puddle`
+# 1.35 -> 0.86 % (better on 10/10), maze 2.18 -> 1.71 % (8/10), at ~1.5x the wall time
+# (README, "Path refinement"). 1: off (one θexp_min for every candidate, as §4.2).
+path_refinement: 0.1
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
 rescore_targets: false

@@ -22,3 +22,7 @@ dead_end_angle: 45.0
 # bound_edge_rewards is on, as in `graph` (graph.yaml says why): on the arm 4.6-6.9 % of the
 # visited edges had been recorded above r̂. Over Fig. 5's 10 seeds: 10/10 reach the goal
 # (was 9/10), median gap 6.17 -> 4.09 %, median first goal 705 -> 343 s (README, Fig. 5)
+# path_refinement is off here (`graph` has it at 0.1): over Fig. 5's 10 seeds it measured
+# worse on the arm, where half of the worst seeds' gap is the route, not the placement
+# (README, Fig. 5)
+path_refinement: 1.0
