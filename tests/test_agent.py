@@ -18,7 +18,11 @@ from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
 from graphrl.agents.graph.additions.goal_bias import GoalBias
 from graphrl.agents.graph.additions.goal_nodes import GoalVariance
 from graphrl.agents.graph.additions.rescore import TargetRescoring
-from graphrl.agents.graph.additions.shortcuts import ShortcutCandidates, shortcut_points
+from graphrl.agents.graph.additions.shortcuts import (
+    ShortcutCandidates,
+    shortcut_points,
+    triangle_points,
+)
 from graphrl.agents.graph.agent import GraphAgent
 from graphrl.agents.graph.queue import EDGE
 from graphrl.agents.graph.selection import Action
@@ -304,6 +308,40 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
     check_planners(agent)
     off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
     assert len(agent.shortcuts.candidates(int(off_path[0]))) == 0
+
+
+def test_triangle_points_are_uniform_in_the_triangle_and_shorten_the_path():
+    a, m, b = np.array([0.0, 0.0]), np.array([0.5, 0.4]), np.array([1.0, 0.0])
+    uv = np.random.default_rng(0).uniform(size=(2, 20000))
+    pts = triangle_points(a, m, b, uv[0], uv[1])
+    # inside: the barycentric weights are all in [0, 1]
+    w = np.linalg.solve(np.array([[m[0] - a[0], b[0] - a[0]], [m[1] - a[1], b[1] - a[1]]]),
+                        (pts - a).T)
+    assert (w >= -1e-12).all() and (w.sum(axis=0) <= 1 + 1e-12).all()
+    # uniform: the centroid of the draws is the triangle's
+    assert pts.mean(axis=0) == pytest.approx((a + m + b) / 3, abs=0.01)
+    # every point shortens a -> m -> b
+    via = np.linalg.norm(pts - a, axis=1) + np.linalg.norm(b - pts, axis=1)
+    assert (via <= np.linalg.norm(m - a) + np.linalg.norm(b - m) + 1e-12).all()
+
+
+def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task):
+    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
+                          "agent.shortcut_new_states=true", "agent.shortcut_region=triangle",
+                          episodes=10)
+    delta = puddle_task.prior.controller.delta
+    pos, path, found = agent.graph.positions, agent.planners.best_path(), 0
+    for i, x in enumerate(path[:-2]):
+        pts = agent.shortcuts.candidates(int(x))
+        a, m, b = pos[path[i]], pos[path[i + 1]], pos[path[i + 2]]
+        for p in pts:
+            assert (np.linalg.norm(p - a) + np.linalg.norm(b - p)
+                    <= np.linalg.norm(m - a) + np.linalg.norm(b - m) + 1e-12)
+        if len(pts):
+            nearest, _ = agent.graph.k_nearest(pts, 1)
+            assert (nearest[:, 0] > delta).all()
+        found += len(pts)
+    assert found
 
 
 def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from graphrl.agents.graph.additions.shortcuts import REGIONS
 from graphrl.agents.graph.schedule import ExplorationSchedules
-from graphrl.params import at_least, in_range, positive
+from graphrl.params import at_least, in_range, one_of, positive
 
 
 @dataclass(frozen=True)
@@ -24,6 +25,7 @@ class GraphAgentParams:
     shortcut_candidates: int  # addition: extra candidates per best-path node, on its chord
     shortcut_span: int        # ... the chord skips up to this many nodes (2: the next one)
     shortcut_new_states: bool  # ... and each is farther than δ from every node (a new state)
+    shortcut_region: str      # ... drawn on the segment to the chord, or in the triangle
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked
@@ -47,3 +49,4 @@ class GraphAgentParams:
         at_least(self, "shortcut_candidates", 0)
         at_least(self, "shortcut_span", 2)
         in_range(self, "path_refinement", 0.0, 1.0, lo_open=True)
+        one_of(self, "shortcut_region", REGIONS)

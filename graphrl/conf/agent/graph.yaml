@@ -90,3 +90,9 @@ shortcut_span: 2
 # shortcut visits on the maze ended at a known node (benchmarks/exploration_time.py).
 # With bound_exploration_edges, 20 maze seeds and 10 puddle seeds: README, Results.
 shortcut_new_states: true
+# Where a shortcut candidate is drawn: `segment`, from p_{i+1} towards its foot on the chord
+# p_i -> p_{i+2}; `triangle`, uniform in the triangle p_i, p_{i+1}, p_{i+2} (every point of
+# it shortens the path, and most lie farther than δ from p_{i+1}: at a bend around a
+# puddle the whole segment is within δ of p_{i+1}, so with shortcut_new_states it yields
+# no candidate there).
+shortcut_region: segment

@@ -12,6 +12,13 @@ a state within δ of a node that node, so visiting such a candidate adds nothing
 re-walks an edge to a known node. On the maze 95 % of the shortcut visits ended so
 (`benchmarks/exploration_time.py`), as the path's neighbourhood fills with nodes. Up to
 `NEW_STATE_DRAWS` fractions are drawn per candidate, and the first new states kept.
+
+With `region="triangle"` a candidate is drawn uniformly in the triangle p_i, p_{i+1},
+p_{i+2} instead of on the segment from p_{i+1} to its foot on the chord. Every point of that
+triangle shortens the path geometrically (it lies inside the ellipse with foci p_i, p_{i+2}
+through p_{i+1}), and most of it lies farther than δ from p_{i+1}. Where the path bends
+around a puddle, p_{i+1} is within δ of the chord, so the whole segment is within δ of
+p_{i+1} and no segment candidate is a new state; the triangle still has some.
 """
 
 from __future__ import annotations
@@ -24,6 +31,17 @@ from graphrl.tasks.base import Prior
 
 # fractions drawn per candidate when a candidate must be a new state
 NEW_STATE_DRAWS = 8
+
+
+REGIONS = ("segment", "triangle")
+
+
+def triangle_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
+                    u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Points uniform in the triangle a, m, b from uniform draws u, v (k,) in [0, 1)."""
+    flip = u + v > 1.0  # reflect the draws of the square's far half into the triangle
+    u, v = np.where(flip, 1.0 - u, u), np.where(flip, 1.0 - v, v)
+    return a + u[:, None] * (m - a) + v[:, None] * (b - a)
 
 
 def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
@@ -41,8 +59,12 @@ def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
 
 class ShortcutCandidates:
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
-                 planners: GraphPlanners, n: int, span: int, new_states: bool = False) -> None:
+                 planners: GraphPlanners, n: int, span: int, new_states: bool = False,
+                 region: str = "segment") -> None:
+        if region not in REGIONS:
+            raise ValueError(f"shortcut region {region!r}: allowed are {', '.join(REGIONS)}")
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
+        self.region = region
         self.n = n          # candidates per visit of a best-path node
         self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.new_states = new_states  # only candidates farther than δ from every node
@@ -71,7 +93,11 @@ class ShortcutCandidates:
         else:
             return none
         draws = self.n * (NEW_STATE_DRAWS if self.new_states else 1)
-        pts = shortcut_points(a, m, b, self.rng.uniform(size=draws))
+        if self.region == "triangle":
+            uv = self.rng.uniform(size=(2, draws))
+            pts = triangle_points(a, m, b, uv[0], uv[1])
+        else:
+            pts = shortcut_points(a, m, b, self.rng.uniform(size=draws))
         delta = self.prior.controller.delta
         # within δ of a or of m a point is a state the path already has
         keep = (self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
