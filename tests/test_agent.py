@@ -325,9 +325,11 @@ def test_triangle_points_are_uniform_in_the_triangle_and_shorten_the_path():
     assert (via <= np.linalg.norm(m - a) + np.linalg.norm(b - m) + 1e-12).all()
 
 
-def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task):
+@pytest.mark.parametrize("region", ["triangle", "segment_or_triangle"])
+def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task,
+                                                                    region):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=true", "agent.shortcut_region=triangle",
+                          "agent.shortcut_new_states=true", f"agent.shortcut_region={region}",
                           episodes=10)
     delta = puddle_task.prior.controller.delta
     pos, path, found = agent.graph.positions, agent.planners.best_path(), 0

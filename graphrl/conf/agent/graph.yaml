@@ -94,5 +94,6 @@ shortcut_new_states: true
 # p_i -> p_{i+2}; `triangle`, uniform in the triangle p_i, p_{i+1}, p_{i+2} (every point of
 # it shortens the path, and most lie farther than δ from p_{i+1}: at a bend around a
 # puddle the whole segment is within δ of p_{i+1}, so with shortcut_new_states it yields
-# no candidate there).
+# no candidate there); `segment_or_triangle`, the segment, and the triangle only where none
+# of the segment's draws is a new state.
 shortcut_region: segment

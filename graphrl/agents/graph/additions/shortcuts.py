@@ -33,7 +33,7 @@ from graphrl.tasks.base import Prior
 NEW_STATE_DRAWS = 8
 
 
-REGIONS = ("segment", "triangle")
+REGIONS = ("segment", "triangle", "segment_or_triangle")
 
 
 def triangle_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
@@ -94,10 +94,21 @@ class ShortcutCandidates:
             return none
         draws = self.n * (NEW_STATE_DRAWS if self.new_states else 1)
         if self.region == "triangle":
-            uv = self.rng.uniform(size=(2, draws))
-            pts = triangle_points(a, m, b, uv[0], uv[1])
+            pts = self._kept(a, m, self._triangle(a, m, b, draws))
         else:
-            pts = shortcut_points(a, m, b, self.rng.uniform(size=draws))
+            pts = self._kept(a, m, shortcut_points(a, m, b, self.rng.uniform(size=draws)))
+            if self.region == "segment_or_triangle" and not len(pts):
+                pts = self._kept(a, m, self._triangle(a, m, b, draws))
+        pts = pts[: self.n]
+        self.proposed += len(pts)
+        return pts
+
+    def _triangle(self, a: np.ndarray, m: np.ndarray, b: np.ndarray, k: int) -> np.ndarray:
+        uv = self.rng.uniform(size=(2, k))
+        return triangle_points(a, m, b, uv[0], uv[1])
+
+    def _kept(self, a: np.ndarray, m: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        """The points that are states the path (with new_states: the graph) lacks."""
         delta = self.prior.controller.delta
         # within δ of a or of m a point is a state the path already has
         keep = (self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
@@ -106,6 +117,4 @@ class ShortcutCandidates:
             # ... and within δ of any node, a state the graph already has (line 20)
             nearest, _ = self.graph.k_nearest(pts, 1)
             keep &= nearest[:, 0] > delta
-        pts = pts[keep][: self.n]
-        self.proposed += len(pts)
-        return pts
+        return pts[keep]
