@@ -104,9 +104,11 @@ class GraphAgent:
                 candidates = np.vstack([candidates, self.shortcuts.candidates(x)])
             score = self.scorer.exploration_score(candidates, x)        # line 7
             keep = score.var > self.theta_exp_min(x)                           # line 8
-            if self.shortcuts is not None:
-                # a shortcut lies next to the node it would replace, so its variance is
-                # low by construction: the density test would reject nearly every one
+            if self.shortcuts is not None and not (self.p.shortcut_density_test
+                                                   and self.shortcuts.from_triangle):
+                # a shortcut on the segment lies next to the node it would replace, so its
+                # variance is low by construction: the density test would reject nearly
+                # every one (a triangle's points need not: shortcut_density_test)
                 keep[n_random:] = True
             self.queue.insert_exploration_node(x, candidates[keep], score.sigma[keep],
                                                score.exit_value[keep])  # line 9

@@ -97,3 +97,7 @@ shortcut_new_states: true
 # no candidate there); `segment_or_triangle`, the segment, and the triangle only where none
 # of the segment's draws is a new state.
 shortcut_region: segment
+# Triangle candidates also pass line 8's density test (segment candidates stay exempt):
+# they need not lie next to a node, and early in a run, with θexp_min high, the test keeps
+# the path's refinement for later, as the schedule means it to.
+shortcut_density_test: false
