@@ -421,6 +421,20 @@ def test_bound_edge_rewards_caps_a_snapped_arrival(compose_cfg, puddle_task, bou
     assert g.reward[e] == pytest.approx((-0.02 if bound else -0.015) / 2 - 0.025)
 
 
+@pytest.mark.parametrize("tested", [False, True])
+def test_shortcut_density_test_applies_line_8_to_triangle_candidates_only(compose_cfg,
+                                                                          puddle_task, tested):
+    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_region=segment_or_triangle",
+                          f"agent.shortcut_density_test={str(tested).lower()}", episodes=3)
+    x = int(agent.planners.best_path()[0])
+    theta = agent.theta_exp_min(x)
+    var = np.array([theta / 2, theta * 2, theta / 2, theta * 2])  # 2 random, 2 shortcuts
+    agent.shortcuts.from_triangle = False  # segment candidates: always exempt
+    assert agent.density_test(var, 2, x).tolist() == [False, True, True, True]
+    agent.shortcuts.from_triangle = True
+    assert agent.density_test(var, 2, x).tolist() == [False, True, not tested, True]
+
+
 @pytest.mark.parametrize("factor", [1.0, 0.1])
 def test_path_refinement_lowers_theta_exp_min_on_the_best_path_only(compose_cfg, puddle_task,
                                                                      factor):

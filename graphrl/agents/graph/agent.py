@@ -103,13 +103,7 @@ class GraphAgent:
             if self.shortcuts is not None:
                 candidates = np.vstack([candidates, self.shortcuts.candidates(x)])
             score = self.scorer.exploration_score(candidates, x)        # line 7
-            keep = score.var > self.theta_exp_min(x)                           # line 8
-            if self.shortcuts is not None and not (self.p.shortcut_density_test
-                                                   and self.shortcuts.from_triangle):
-                # a shortcut on the segment lies next to the node it would replace, so its
-                # variance is low by construction: the density test would reject nearly
-                # every one (a triangle's points need not: shortcut_density_test)
-                keep[n_random:] = True
+            keep = self.density_test(score.var, n_random, x)               # line 8
             self.queue.insert_exploration_node(x, candidates[keep], score.sigma[keep],
                                                score.exit_value[keep])  # line 9
             if self.cones is not None:
@@ -139,6 +133,20 @@ class GraphAgent:
         if self.cones is not None:
             keep &= ~self.cones.in_cone(here, cand)
         return cand[keep]
+
+    def density_test(self, var: np.ndarray, n_random: int, x: int) -> np.ndarray:
+        """Line 8: which candidates sampled at node x are kept (var_σ above θexp_min).
+
+        The shortcut candidates (after the first n_random) are exempt: one on the segment
+        lies next to the node it would replace, so its variance is low by construction and
+        the test would reject nearly every one. Triangle candidates need not lie next to a
+        node, and with shortcut_density_test they are tested like the random ones.
+        """
+        keep = var > self.theta_exp_min(x)
+        if self.shortcuts is not None and not (self.p.shortcut_density_test
+                                               and self.shortcuts.from_triangle):
+            keep[n_random:] = True
+        return keep
 
     def theta_exp_min(self, x: int) -> float:
         """Line 8's density threshold for the candidates sampled at node x.
