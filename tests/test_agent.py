@@ -291,7 +291,8 @@ def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_
 
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=false", episodes=10)
+                          "agent.shortcut_new_states=false", "agent.shortcut_region=segment",
+                          episodes=10)
     path, pos = agent.planners.best_path(), agent.graph.positions
     found = 0
     for i, x in enumerate(path[:-2]):
@@ -348,7 +349,8 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
 
 def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=true", episodes=3)
+                          "agent.shortcut_new_states=true", "agent.shortcut_region=segment",
+                          episodes=3)
     delta = puddle_task.prior.controller.delta
     path, found = agent.planners.best_path(), 0
     for x in path[:-1]:
@@ -361,7 +363,8 @@ def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg,
     assert found
     # off, the same draws as before the switch: one fraction per candidate
     plain = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=false", episodes=10)
+                          "agent.shortcut_new_states=false", "agent.shortcut_region=segment",
+                          episodes=10)
     before = plain.rng.bit_generator.state
     plain.shortcuts.candidates(int(plain.planners.best_path()[0]))
     after = np.random.default_rng()
@@ -421,18 +424,13 @@ def test_bound_edge_rewards_caps_a_snapped_arrival(compose_cfg, puddle_task, bou
     assert g.reward[e] == pytest.approx((-0.02 if bound else -0.015) / 2 - 0.025)
 
 
-@pytest.mark.parametrize("tested", [False, True])
-def test_shortcut_density_test_applies_line_8_to_triangle_candidates_only(compose_cfg,
-                                                                          puddle_task, tested):
+def test_line_8_exempts_the_shortcut_candidates(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_region=segment_or_triangle",
-                          f"agent.shortcut_density_test={str(tested).lower()}", episodes=3)
+                          episodes=3)
     x = int(agent.planners.best_path()[0])
     theta = agent.theta_exp_min(x)
     var = np.array([theta / 2, theta * 2, theta / 2, theta * 2])  # 2 random, 2 shortcuts
-    agent.shortcuts.from_triangle = False  # segment candidates: always exempt
     assert agent.density_test(var, 2, x).tolist() == [False, True, True, True]
-    agent.shortcuts.from_triangle = True
-    assert agent.density_test(var, 2, x).tolist() == [False, True, not tested, True]
 
 
 @pytest.mark.parametrize("factor", [1.0, 0.1])

@@ -137,14 +137,13 @@ class GraphAgent:
     def density_test(self, var: np.ndarray, n_random: int, x: int) -> np.ndarray:
         """Line 8: which candidates sampled at node x are kept (var_σ above θexp_min).
 
-        The shortcut candidates (after the first n_random) are exempt: one on the segment
-        lies next to the node it would replace, so its variance is low by construction and
-        the test would reject nearly every one. Triangle candidates need not lie next to a
-        node, and with shortcut_density_test they are tested like the random ones.
+        The shortcut candidates (after the first n_random) are exempt: one lies next to the
+        node it would replace, so its variance is low by construction and the test would
+        reject nearly every one. (Testing the triangle's candidates too measured worse on
+        the maze: README, "Shortcuts in the path triangle".)
         """
         keep = var > self.theta_exp_min(x)
-        if self.shortcuts is not None and not (self.p.shortcut_density_test
-                                               and self.shortcuts.from_triangle):
+        if self.shortcuts is not None:
             keep[n_random:] = True
         return keep
 

@@ -95,9 +95,8 @@ shortcut_new_states: true
 # it shortens the path, and most lie farther than δ from p_{i+1}: at a bend around a
 # puddle the whole segment is within δ of p_{i+1}, so with shortcut_new_states it yields
 # no candidate there); `segment_or_triangle`, the segment, and the triangle only where none
-# of the segment's draws is a new state.
-shortcut_region: segment
-# Triangle candidates also pass line 8's density test (segment candidates stay exempt):
-# they need not lie next to a node, and early in a run, with θexp_min high, the test keeps
-# the path's refinement for later, as the schedule means it to.
-shortcut_density_test: false
+# of the segment's draws is a new state. 10 seeds, 900 s, against `segment`: `puddle` 0.86
+# -> 0.62 % (better on 8/10, worst 1.00 %), maze 1.71 -> 1.29 % (7/10, worst 1.77 %); the
+# maze's first 5 % comes later (173 -> 338 s). `triangle`: 0.66 % (one seed 1.85 %) and
+# 1.21 % (README, "Shortcuts in the path triangle").
+shortcut_region: segment_or_triangle

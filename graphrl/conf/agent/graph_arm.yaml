@@ -26,3 +26,5 @@ dead_end_angle: 45.0
 # worse on the arm, where half of the worst seeds' gap is the route, not the placement
 # (README, Fig. 5)
 path_refinement: 1.0
+# shortcut_region stays `segment` here until the triangle is measured on the arm
+shortcut_region: segment

@@ -65,7 +65,6 @@ class ShortcutCandidates:
             raise ValueError(f"shortcut region {region!r}: allowed are {', '.join(REGIONS)}")
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
         self.region = region
-        self.from_triangle = False  # whether the last call's candidates came from the triangle
         self.n = n          # candidates per visit of a best-path node
         self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.new_states = new_states  # only candidates farther than δ from every node
@@ -78,7 +77,6 @@ class ShortcutCandidates:
         construction: the caller exempts these from the var_σ test of line 8.
         """
         none = np.zeros((0, self.prior.dim))
-        self.from_triangle = False
         path = self.planners.best_path()
         where = np.flatnonzero(path[:-1] == x)
         if not len(where):
@@ -95,14 +93,12 @@ class ShortcutCandidates:
         else:
             return none
         draws = self.n * (NEW_STATE_DRAWS if self.new_states else 1)
-        self.from_triangle = self.region == "triangle"
         if self.region == "triangle":
             pts = self._kept(a, m, self._triangle(a, m, b, draws))
         else:
             pts = self._kept(a, m, shortcut_points(a, m, b, self.rng.uniform(size=draws)))
             if self.region == "segment_or_triangle" and not len(pts):
                 pts = self._kept(a, m, self._triangle(a, m, b, draws))
-                self.from_triangle = True
         pts = pts[: self.n]
         self.proposed += len(pts)
         return pts

@@ -1,0 +1,5 @@
+# @package _global_
+# The graph agent without one addition: shortcut candidates only on the segment from p_{i+1} to its chord.
+agent:
+  name: graph-no_shortcut_triangle
+  shortcut_region: segment
