@@ -26,6 +26,6 @@ dead_end_angle: 45.0
 # worse on the arm, where half of the worst seeds' gap is the route, not the placement
 # (README, Fig. 5)
 path_refinement: 1.0
-# shortcut_region stays `segment` here: with segment_or_triangle Fig. 5's seeds 0-4 all ended
-# worse (5.27, 25.80, 10.44, 5.17, 3.68 % against 4.47, 10.13, 4.04, 3.10, 2.11 %; README)
+# shortcut_region stays `segment` here: with segment_or_triangle 6 of Fig. 5's seeds 0-6
+# ended worse (median 5.27 % against 4.04 %; seed 1 25.80 % against 10.13 %; README)
 shortcut_region: segment
