@@ -14,6 +14,7 @@ from scipy.sparse.csgraph import dijkstra
 from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent
+from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
 from graphrl.agents.graph.additions.goal_bias import GoalBias
 from graphrl.agents.graph.additions.goal_nodes import GoalVariance
@@ -21,6 +22,7 @@ from graphrl.agents.graph.additions.rescore import TargetRescoring
 from graphrl.agents.graph.additions.shortcuts import (
     ShortcutCandidates,
     shortcut_points,
+    side_points,
     triangle_points,
 )
 from graphrl.agents.graph.agent import GraphAgent
@@ -326,7 +328,58 @@ def test_triangle_points_are_uniform_in_the_triangle_and_shorten_the_path():
     assert (via <= np.linalg.norm(m - a) + np.linalg.norm(b - m) + 1e-12).all()
 
 
-@pytest.mark.parametrize("region", ["triangle", "segment_or_triangle"])
+def test_side_points_lie_on_the_two_path_sides_uniformly_by_length():
+    a, m, b = np.array([0.0, 0.0]), np.array([0.3, 0.4]), np.array([1.3, 0.4])  # 0.5 and 1
+    pts = side_points(a, m, b, np.random.default_rng(0).uniform(size=30000))
+    on_a = np.isclose(np.linalg.norm(pts - a, axis=1) + np.linalg.norm(m - pts, axis=1), 0.5)
+    on_b = np.isclose(np.linalg.norm(pts - m, axis=1) + np.linalg.norm(b - pts, axis=1), 1.0)
+    assert (on_a | on_b).all()
+    assert on_a.mean() == pytest.approx(1 / 3, abs=0.01)  # a third of the length is a -> m
+    np.testing.assert_allclose(side_points(a, m, b, np.array([0.0, 0.5, 0.999999])),
+                               [a, [0.55, 0.4], b], atol=1e-5)
+
+
+class _FixedPath:
+    def __init__(self, path: np.ndarray) -> None:
+        self.path = path
+
+    def best_path(self) -> np.ndarray:
+        return self.path
+
+
+def test_detours_lie_beside_only_the_path_edges_that_cost_more_than_planned(puddle_task):
+    prior = puddle_task.prior
+    g = StateGraph(2)
+    for x in ([0.2, 0.2], [0.5, 0.2], [0.8, 0.2], [0.9, 0.5]):
+        g.add_node(np.array(x), in_goal=False)
+    g.add_edge(0, 1, -0.3, visited=True)          # the planned duration: nothing crossed
+    g.add_edge(1, 2, -0.3 * 1.01, visited=True)   # 1 % dearer: a puddle was crossed
+    g.add_edge(2, 3, -0.3 * 1.0005, visited=True)  # within the reward's 0.1 % accuracy
+    sc = ShortcutCandidates(prior, np.random.default_rng(0), g, _FixedPath(np.arange(4)),
+                            n=1, span=2, new_states=True, region="segment", detours=True)
+    pos, delta = g.positions, prior.controller.delta
+    assert len(sc._detour(0, 1, pos[0], pos[1], 8)) == 0
+    assert len(sc._detour(2, 3, pos[2], pos[3], 8)) == 0
+    found = np.vstack([sc._detour(1, 2, pos[1], pos[2], 8) for _ in range(200)])
+    assert len(found) > 150
+    # a way along the edge 1 -> 2 (x from 0.5 to 0.8), up to half its length beside it
+    assert ((found[:, 0] >= 0.5 - 1e-12) & (found[:, 0] <= 0.8 + 1e-12)).all()
+    assert (np.abs(found[:, 1] - 0.2) <= 0.15 + 1e-12).all()
+    assert (found[:, 1] > 0.2).any() and (found[:, 1] < 0.2).any()  # either side
+    nearest, _ = g.k_nearest(found, 1)
+    assert (nearest[:, 0] > delta).all()
+    # and they come with the shortcut candidates of the node whose edge it is
+    assert len(sc.candidates(1)) >= 1
+    # where no edge was dear, the same candidates and draws as without detours
+    plain = ShortcutCandidates(prior, np.random.default_rng(1), g, _FixedPath(np.arange(4)),
+                               n=1, span=2, new_states=True, region="segment")
+    sc.rng = np.random.default_rng(1)
+    np.testing.assert_array_equal(sc.candidates(0), plain.candidates(0))
+    assert sc.rng.bit_generator.state == plain.rng.bit_generator.state
+
+
+@pytest.mark.parametrize("region", ["triangle", "segment_or_triangle",
+                                    "segment_or_triangle_sides"])
 def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task,
                                                                     region):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",

@@ -75,7 +75,8 @@ class GraphAgent:
         self.shortcuts = (ShortcutCandidates(prior, rng, self.graph, self.planners,
                                              params.shortcut_candidates, params.shortcut_span,
                                              params.shortcut_new_states,
-                                             params.shortcut_region)
+                                             params.shortcut_region,
+                                             params.shortcut_detours)
                           if params.shortcut_candidates > 0 else None)
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)

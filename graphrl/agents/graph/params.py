@@ -26,6 +26,7 @@ class GraphAgentParams:
     shortcut_span: int        # ... the chord skips up to this many nodes (2: the next one)
     shortcut_new_states: bool  # ... and each is farther than δ from every node (a new state)
     shortcut_region: str      # ... drawn on the segment to the chord, or in the triangle
+    shortcut_detours: bool    # ... and a detour beside a path edge that cost more than r̂
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked

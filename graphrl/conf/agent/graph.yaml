@@ -98,5 +98,16 @@ shortcut_new_states: true
 # of the segment's draws is a new state. 10 seeds, 900 s, against `segment`: `puddle` 0.86
 # -> 0.62 % (better on 8/10, worst 1.00 %), maze 1.71 -> 1.29 % (7/10, worst 1.77 %); the
 # maze's first 5 % comes later (173 -> 338 s). `triangle`: 0.66 % (one seed 1.85 %) and
-# 1.21 % (README, "Shortcuts in the path triangle").
-shortcut_region: segment_or_triangle
+# 1.21 % (README, "Shortcuts in the path triangle"). `segment_or_triangle_sides`, the
+# default since the eighth session: where the segment has no new state, half the draws in
+# the triangle and half on its two path sides p_i -> p_{i+1} -> p_{i+2}. A point on a side
+# leaves the path as long as it is, but a bend then has more nodes to move, each a shorter
+# way (a bend hugging a puddle's edge needs two new nodes at once to get shorter). With
+# shortcut_detours, 10 seeds, 900 s: `puddle` 0.62 -> 0.52 %, maze 1.29 -> 0.98 % (better
+# on 10/10); sides alone 0.64 % and 1.06 % (README, "Sides and detours").
+shortcut_region: segment_or_triangle_sides
+# Shortcuts only ever pull the path inwards. Where a path edge's observed reward fell short
+# of its r̂ by more than the reward's 0.1 % accuracy (it crossed something costly), one
+# more candidate: a point beside that edge, up to half its length to either side. Alone
+# it changes little (`puddle` 0.63 %), with the triangle's sides it gives the numbers above.
+shortcut_detours: true

@@ -29,3 +29,4 @@ path_refinement: 1.0
 # shortcut_region stays `segment` here: with segment_or_triangle 6 of Fig. 5's seeds 0-6
 # ended worse (median 5.27 % against 4.04 %; seed 1 25.80 % against 10.13 %; README)
 shortcut_region: segment
+shortcut_detours: false

@@ -16,6 +16,7 @@ goal_bias: false            # §4.1 samples candidates only by random steps
 shortcut_candidates: 0      # ... and no chord candidates on the best path
 shortcut_new_states: false
 shortcut_region: segment
+shortcut_detours: false
 blocked_cones: false        # Algorithm 1: a blocked move only replaces its edge (line 17)
 blocked_variance: false
 blocked_short: false

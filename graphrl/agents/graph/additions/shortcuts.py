@@ -19,6 +19,15 @@ triangle shortens the path geometrically (it lies inside the ellipse with foci p
 through p_{i+1}), and most of it lies farther than δ from p_{i+1}. Where the path bends
 around a puddle, p_{i+1} is within δ of the chord, so the whole segment is within δ of
 p_{i+1} and no segment candidate is a new state; the triangle still has some.
+
+With `region="segment_or_triangle_sides"` half of those fallback draws lie on the triangle's
+two path sides instead. Such a point leaves the path's length as it is; what it adds is a
+node between two on a bend, so that the next shortcuts move the bend by shorter steps. A
+bend hugging a puddle's edge is otherwise a local minimum: every single new node inside the
+triangle that shortens the path cuts into the puddle.
+
+With `detours`, a path edge whose observed cost exceeded its planned duration also gets a
+candidate beside it (`_detour`): the one move outwards, where the shortcuts only move inwards.
 """
 
 from __future__ import annotations
@@ -33,7 +42,7 @@ from graphrl.tasks.base import Prior
 NEW_STATE_DRAWS = 8
 
 
-REGIONS = ("segment", "triangle", "segment_or_triangle")
+REGIONS = ("segment", "triangle", "segment_or_triangle", "segment_or_triangle_sides")
 
 
 def triangle_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
@@ -42,6 +51,16 @@ def triangle_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
     flip = u + v > 1.0  # reflect the draws of the square's far half into the triangle
     u, v = np.where(flip, 1.0 - u, u), np.where(flip, 1.0 - v, v)
     return a + u[:, None] * (m - a) + v[:, None] * (b - a)
+
+
+def side_points(a: np.ndarray, m: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Points uniform by length on the path's own sides a -> m -> b, from draws t (k,) in [0, 1)."""
+    la, lb = float(np.sqrt((m - a) @ (m - a))), float(np.sqrt((b - m) @ (b - m)))
+    s = t * (la + lb)
+    on_a = s < la
+    fa = np.where(on_a, s / la if la > 0 else 0.0, 0.0)
+    fb = np.where(on_a, 0.0, (s - la) / lb if lb > 0 else 0.0)
+    return np.where(on_a[:, None], a + fa[:, None] * (m - a), m + fb[:, None] * (b - m))
 
 
 def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
@@ -60,7 +79,7 @@ def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
 class ShortcutCandidates:
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
                  planners: GraphPlanners, n: int, span: int, new_states: bool = False,
-                 region: str = "segment") -> None:
+                 region: str = "segment", detours: bool = False) -> None:
         if region not in REGIONS:
             raise ValueError(f"shortcut region {region!r}: allowed are {', '.join(REGIONS)}")
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
@@ -68,6 +87,7 @@ class ShortcutCandidates:
         self.n = n          # candidates per visit of a best-path node
         self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.new_states = new_states  # only candidates farther than δ from every node
+        self.detours = detours  # also a detour beside x's path edge where it cost more than r̂
         self.proposed = 0   # candidates proposed so far
 
     def candidates(self, x: int) -> np.ndarray:
@@ -99,13 +119,50 @@ class ShortcutCandidates:
             pts = self._kept(a, m, shortcut_points(a, m, b, self.rng.uniform(size=draws)))
             if self.region == "segment_or_triangle" and not len(pts):
                 pts = self._kept(a, m, self._triangle(a, m, b, draws))
+            elif self.region == "segment_or_triangle_sides" and not len(pts):
+                pts = self._kept(a, m, self._triangle_or_sides(a, m, b, draws))
         pts = pts[: self.n]
+        if self.detours:
+            pts = np.vstack([pts, self._detour(x, int(path[i + 1]), a, m, draws)])
         self.proposed += len(pts)
         return pts
+
+    def _detour(self, x: int, y: int, a: np.ndarray, m: np.ndarray, k: int) -> np.ndarray:
+        """A state beside the path edge x -> y where its observed reward fell short of r̂.
+
+        The shortcuts only ever move the path inwards, to shorter polylines; where an edge
+        cuts into a puddle the better path lies outwards, a detour that only the random
+        steps find, and rarely once the density test rejects most of them near the path.
+        The observed reward is all this reads: an edge whose cost exceeds its planned
+        duration by more than the reward's integration accuracy (0.1 %) crossed something
+        costly. The point lies a random way along the edge, offset perpendicular to it by up
+        to half its length, to either side (which side is cheaper the agent cannot know; σ
+        judges).
+        """
+        e = self.graph.edge_id(x, y)
+        planned = float(self.prior.controller.planned_duration(a[None], m[None])[0])
+        if e is None or -self.graph.reward[e] <= planned * (1.0 + 1e-3):
+            return np.zeros((0, self.prior.dim))
+        along = m - a
+        length = float(np.sqrt(along @ along))
+        normal = self.rng.normal(size=(k, self.prior.dim))
+        normal -= np.outer(normal @ along / (length * length), along)
+        normal /= np.sqrt(np.sum(normal * normal, axis=1))[:, None]
+        u = self.rng.uniform(size=(2, k))
+        pts = a + u[0][:, None] * along + (0.5 * length * u[1])[:, None] * normal
+        return self._kept(a, m, pts)[:1]
 
     def _triangle(self, a: np.ndarray, m: np.ndarray, b: np.ndarray, k: int) -> np.ndarray:
         uv = self.rng.uniform(size=(2, k))
         return triangle_points(a, m, b, uv[0], uv[1])
+
+    def _triangle_or_sides(self, a: np.ndarray, m: np.ndarray, b: np.ndarray,
+                           k: int) -> np.ndarray:
+        """Half the draws in the triangle, half on its two path sides (a fair coin each)."""
+        uvc = self.rng.uniform(size=(3, k))
+        inside = triangle_points(a, m, b, uvc[0], uvc[1])
+        sides = side_points(a, m, b, uvc[0])
+        return np.where((uvc[2] < 0.5)[:, None], inside, sides)
 
     def _kept(self, a: np.ndarray, m: np.ndarray, pts: np.ndarray) -> np.ndarray:
         """The points that are states the path (with new_states: the graph) lacks."""
