@@ -43,7 +43,8 @@ def main(out: str, name: str, box: str, runs: list[str]) -> None:
         gap = 100 * (info["oracle"]["optimal_return"] - info["final_return"]) / abs(
             info["oracle"]["optimal_return"])
         ax.set_title(f"{meta['agent']} seed {meta['seed']}, "
-                     f"shortcut_region={cfg.agent.get('shortcut_region', 'segment')}\n"
+                     f"{cfg.agent.get('shortcut_region', 'segment')}"
+                     f"{' + detours' if cfg.agent.get('shortcut_detours') else ''}\n"
                      f"gap {gap:.2f} %, {len(nodes)} nodes", fontsize=7)
         ax.tick_params(labelsize=6)
     for written in save_png_pdf(fig, Path(out), name):
