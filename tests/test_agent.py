@@ -293,7 +293,8 @@ def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_
 
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=false", "agent.shortcut_region=segment",
+                          "agent.shortcut_new_states=false", "agent.shortcut_detours=false",
+                          "agent.shortcut_region=segment",
                           episodes=10)
     path, pos = agent.planners.best_path(), agent.graph.positions
     found = 0
@@ -383,7 +384,8 @@ def test_detours_lie_beside_only_the_path_edges_that_cost_more_than_planned(pudd
 def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task,
                                                                     region):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=true", f"agent.shortcut_region={region}",
+                          "agent.shortcut_new_states=true", "agent.shortcut_detours=false",
+                          f"agent.shortcut_region={region}",
                           episodes=10)
     delta = puddle_task.prior.controller.delta
     pos, path, found = agent.graph.positions, agent.planners.best_path(), 0
@@ -402,7 +404,8 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
 
 def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=true", "agent.shortcut_region=segment",
+                          "agent.shortcut_new_states=true", "agent.shortcut_detours=false",
+                          "agent.shortcut_region=segment",
                           episodes=3)
     delta = puddle_task.prior.controller.delta
     path, found = agent.planners.best_path(), 0
@@ -416,7 +419,8 @@ def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg,
     assert found
     # off, the same draws as before the switch: one fraction per candidate
     plain = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=false", "agent.shortcut_region=segment",
+                          "agent.shortcut_new_states=false", "agent.shortcut_detours=false",
+                          "agent.shortcut_region=segment",
                           episodes=10)
     before = plain.rng.bit_generator.state
     plain.shortcuts.candidates(int(plain.planners.best_path()[0]))
