@@ -131,18 +131,20 @@ class ShortcutCandidates:
         """A state beside the path edge x -> y where its observed reward fell short of r̂.
 
         The shortcuts only ever move the path inwards, to shorter polylines; where an edge
-        cuts into a puddle the better path lies outwards, a detour that only the random
-        steps find, and rarely once the density test rejects most of them near the path.
-        The observed reward is all this reads: an edge whose cost exceeds its planned
-        duration by more than the reward's integration accuracy (0.1 %) crossed something
-        costly. The point lies a random way along the edge, offset perpendicular to it by up
-        to half its length, to either side (which side is cheaper the agent cannot know; σ
-        judges).
+        cuts into a puddle the better path lies outwards, a detour that otherwise only a
+        random step could find. The observed reward is all this reads: an edge whose cost
+        exceeds its planned duration by more than the reward's integration accuracy (0.1 %)
+        crossed something costly. The point lies a random way along the edge, offset
+        perpendicular to it by up to half its length, to either side (which side is cheaper
+        the agent cannot know; σ judges). A 1-D state space has no side to go round by.
         """
+        none = np.zeros((0, self.prior.dim))
         e = self.graph.edge_id(x, y)
+        if self.prior.dim < 2 or e is None:
+            return none
         planned = float(self.prior.controller.planned_duration(a[None], m[None])[0])
-        if e is None or -self.graph.reward[e] <= planned * (1.0 + 1e-3):
-            return np.zeros((0, self.prior.dim))
+        if -self.graph.reward[e] <= planned * (1.0 + 1e-3):
+            return none
         along = m - a
         length = float(np.sqrt(along @ along))
         normal = self.rng.normal(size=(k, self.prior.dim))
