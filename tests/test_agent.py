@@ -258,6 +258,22 @@ def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
         step = agent.sample_new_node(n) - g.positions[n]
         cos = step[:, 0] / np.linalg.norm(step, axis=1)
         assert np.all(cos <= np.cos(np.radians(agent.p.dead_end_angle)) + 1e-12)
+def test_a_move_blocked_before_the_first_edge_prunes_only_the_candidates_in_its_cone(
+        compose_cfg, puddle_task):
+    """A start next to an obstacle: the first move is blocked at once while the graph has no
+    edge yet. Pruning then reads only candidates' own positions (it used to index the empty
+    edge arrays and crash: seen on the arm from a start in the gap)."""
+    agent = new_agent(compose_cfg, puddle_task)
+    start = agent.graph.positions[0].copy()
+    assert agent.graph.n_edges == 0 and agent.cones is not None
+    agent.cones.blocked(start, start + np.array([0.1, 0.0]))
+    ahead, aside = start + np.array([0.05, 0.0]), start + np.array([0.0, 0.05])
+    ids = agent.queue.insert_exploration_node(0, np.array([ahead, aside]), np.ones(2),
+                                              np.zeros(2))
+    agent.cones.prune(0)
+    assert agent.queue.active[ids].tolist() == [False, True]
+
+
 def trained_agent(compose_cfg, puddle_task, *overrides, episodes=6, seed=0):
     cfg = compose_cfg(*overrides)
     agent = make_agent(agent_params(cfg), puddle_task.prior,

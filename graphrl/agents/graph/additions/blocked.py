@@ -71,8 +71,11 @@ class BlockedCones:
         items = [i for i in q.by_parent.get(x, ()) if q.active[i]]
         if items:
             ids = np.array(items)
-            pos = np.where((q.kind[ids] == NODE)[:, None], q.pos[ids],
-                           g.positions[g.arrays.dst[np.maximum(q.edge[ids], 0)]])
+            # a node item's target is its own position, an edge item's the edge's end (read
+            # only for edge items: before the first edge there is no end to read)
+            pos = q.pos[ids].copy()
+            on_edge = q.kind[ids] != NODE
+            pos[on_edge] = g.positions[g.arrays.dst[q.edge[ids[on_edge]]]]
             dead = ids[self.in_cone(here, pos)]
             if len(dead):
                 q.deactivate(dead)
