@@ -53,7 +53,8 @@ class GraphAgent:
                                       params.bound_exploration_edges,
                                       params.eligible_sigma_max)
         # the additions: None when switched off, so with all off only Algorithm 1 runs
-        self.goal_bias = GoalBias(prior) if params.goal_bias and prior.goal_known else None
+        self.goal_bias = (GoalBias(prior, params.goal_bias_once)
+                          if params.goal_bias and prior.goal_known else None)
         self.cones = (BlockedCones(self.graph, self.queue, self.planners,
                                    params.dead_end_radius, params.dead_end_angle)
                       if params.blocked_cones else None)
@@ -127,7 +128,7 @@ class GraphAgent:
         cand = sampling.sample_new_node(self.prior, self.rng, here, n,
                                         self._sched(self.p.schedule.t_min), t_max)
         if self.goal_bias is not None:
-            near = self.goal_bias.candidates(here, t_max)
+            near = self.goal_bias.candidates(here, t_max, x)
             if near is not None:
                 cand = np.vstack([cand, near])
         keep = sampling.admissible(self.prior, here, cand)

@@ -19,6 +19,7 @@ class GraphAgentParams:
     epsilon: float            # ε of the ε-greedy exploration policy (Algorithm 1, line 13)
     neighbour_radius: float   # nodes within this radius get edges to/from a new node (§4.6)
     goal_bias: bool           # addition: propose the nearest goal state when within reach
+    goal_bias_once: bool      # ... from each node once (a failed try is not repeated)
     rescore_targets: bool     # addition: re-score the current θσ targets with the current V
     dead_end_radius: float    # addition: a move blocked at once also blocks it from nodes this near
     dead_end_angle: float     # ... and every direction within this angle (degrees)
