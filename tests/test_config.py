@@ -130,3 +130,12 @@ def test_errors_name_the_full_key():
     with pytest.raises(ConfigError, match=r"controller.delta='x' is not a valid float"):
         build(ControllerParams, {"delta": "x", "feedback": False, "interval": 0.05,
                                  "timeout_factor": 1.5, "timeout_extra": 0.05}, "controller")
+
+
+def test_a_task_built_outside_hydra_is_named_by_its_kind(compose_cfg):
+    # `run_train(cfg)` from a script or a test has no Hydra choices to name the preset by:
+    # the metrics and the oracle's messages then say the task's kind, not always "puddle"
+    from graphrl.app.main import build_run_task
+
+    assert build_run_task(compose_cfg("task=arm3")).name == "arm3"
+    assert build_run_task(compose_cfg("task=puddle_maze")).name == "puddle"

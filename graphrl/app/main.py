@@ -64,8 +64,11 @@ def _origin() -> Path:
 
 
 def build_run_task(cfg: DictConfig, label: str | None = None) -> Task:
-    return build_task(config.task_params(cfg), config.controller_params(cfg),
-                      config.variant_params(cfg), label or _choice("task", "puddle"))
+    params = config.task_params(cfg)
+    # outside a Hydra run (tests, `run_train` from a script) the preset's name is unknown:
+    # the task's kind, not "puddle" for every task
+    return build_task(params, config.controller_params(cfg), config.variant_params(cfg),
+                      label or _choice("task", str(getattr(params, "kind", "task"))))
 
 
 # task keys that do not change the optimum (the grids are part of the cache key anyway)
