@@ -15,6 +15,7 @@ from worlds import HiddenWallWorld
 
 from graphrl.agents import make_agent
 from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph import sampling
 from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
 from graphrl.agents.graph.additions.goal_bias import GoalBias
 from graphrl.agents.graph.additions.goal_nodes import GoalVariance
@@ -272,6 +273,20 @@ def test_a_move_blocked_before_the_first_edge_prunes_only_the_candidates_in_its_
                                               np.zeros(2))
     agent.cones.prune(0)
     assert agent.queue.active[ids].tolist() == [False, True]
+
+
+def test_a_node_boxed_in_by_blocked_cones_still_has_a_fallback_move(compose_cfg, puddle_task):
+    """Moves blocked at once in 8 directions around the start rule out every candidate
+    there; line 13's last resort (nothing known leads anywhere) then still gets a random
+    step, not none (which sent the arm pressing into an obstacle for whole episodes)."""
+    agent = new_agent(compose_cfg, puddle_task)
+    start = agent.graph.positions[0].copy()
+    for a in np.radians(np.arange(0, 360, 45)):
+        agent.cones.blocked(start, start + 0.1 * np.array([np.cos(a), np.sin(a)]))
+    assert len(agent.sample_new_node(0)) == 0
+    steps = agent.sample_new_node(0, fallback=True)
+    assert len(steps) > 0
+    assert np.all(sampling.admissible(puddle_task.prior, start, steps))
 
 
 def trained_agent(compose_cfg, puddle_task, *overrides, episodes=6, seed=0):

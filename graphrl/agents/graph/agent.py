@@ -120,8 +120,16 @@ class GraphAgent:
         self.training_time += tally.duration
         return tally.stats(self.prior.in_goal(state))
 
-    def sample_new_node(self, x: int) -> np.ndarray:
-        """§4.1: the candidates around node x that could become new states."""
+    def sample_new_node(self, x: int, fallback: bool = False) -> np.ndarray:
+        """§4.1: the candidates around node x that could become new states.
+
+        `fallback`: for a step from a node where nothing known leads anywhere (line 13
+        has no option). If the blocked cones rule out every candidate there, the drawn
+        ones are returned as they are: a node whose every direction was seen blocked
+        nearby would otherwise have no move at all, and the agent pressed into the same
+        obstacle for the rest of the episode (arm, Fig. 5's seed 2: 163 nodes from 880 s
+        to 2260 s; README, Figure 5).
+        """
         here = self.graph.positions[x]
         n = max(1, int(round(self._sched(self.p.schedule.n_candidates))))
         t_max = self._sched(self.p.schedule.t_max)
@@ -133,7 +141,8 @@ class GraphAgent:
                 cand = np.vstack([cand, near])
         keep = sampling.admissible(self.prior, here, cand)
         if self.cones is not None:
-            keep &= ~self.cones.in_cone(here, cand)
+            free = keep & ~self.cones.in_cone(here, cand)
+            keep = free if free.any() or not fallback else keep
         return cand[keep]
 
     def density_test(self, var: np.ndarray, n_random: int, x: int) -> np.ndarray:
@@ -171,7 +180,8 @@ class GraphAgent:
     def select_action(self, x: int, state: np.ndarray) -> Action:
         """Line 13: the next edge, ε-greedy on V^exp."""
         return select_action(x, state, self.prior, self.graph, self.queue, self.planners,
-                             self.p.epsilon, self.rng, self.sample_new_node)
+                             self.p.epsilon, self.rng,
+                             partial(self.sample_new_node, fallback=True))
 
     def incorporate(self, x: int, action: Action, tr: Transition) -> int:
         """Lines 16-26: edge replacement, insert_new_node, update_edge; returns the new x."""
