@@ -53,7 +53,7 @@ class GraphAgent:
                                       params.bound_exploration_edges,
                                       params.eligible_sigma_max)
         # the additions: None when switched off, so with all off only Algorithm 1 runs
-        self.goal_bias = (GoalBias(prior, params.goal_bias_once)
+        self.goal_bias = (GoalBias(prior, params.goal_bias_repeat)
                           if params.goal_bias and prior.goal_known else None)
         self.cones = (BlockedCones(self.graph, self.queue, self.planners,
                                    params.dead_end_radius, params.dead_end_angle)
@@ -192,6 +192,8 @@ class GraphAgent:
         if tr.duration <= 0.0:
             return x  # nothing happened: no edge was traversed
         reached = tr.state
+        if self.goal_bias is not None and action.item is not None:
+            self.goal_bias.missed(x, action.target, reached)
         blocked_from = None
         if self.prior.distance(g.positions[x], reached) <= delta:
             blocked_from = g.positions[x]  # blocked at once

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from graphrl.agents.graph.additions.goal_bias import REPEATS
 from graphrl.agents.graph.additions.shortcuts import REGIONS
 from graphrl.agents.graph.schedule import ExplorationSchedules
 from graphrl.params import at_least, in_range, one_of, positive
@@ -19,7 +20,7 @@ class GraphAgentParams:
     epsilon: float            # ε of the ε-greedy exploration policy (Algorithm 1, line 13)
     neighbour_radius: float   # nodes within this radius get edges to/from a new node (§4.6)
     goal_bias: bool           # addition: propose the nearest goal state when within reach
-    goal_bias_once: bool      # ... from each node once (a failed try is not repeated)
+    goal_bias_repeat: str     # ... from a node at every step, once, or until a try missed
     rescore_targets: bool     # addition: re-score the current θσ targets with the current V
     dead_end_radius: float    # addition: a move blocked at once also blocks it from nodes this near
     dead_end_angle: float     # ... and every direction within this angle (degrees)
@@ -52,3 +53,4 @@ class GraphAgentParams:
         at_least(self, "shortcut_span", 2)
         in_range(self, "path_refinement", 0.0, 1.0, lo_open=True)
         one_of(self, "shortcut_region", REGIONS)
+        one_of(self, "goal_bias_repeat", REPEATS)

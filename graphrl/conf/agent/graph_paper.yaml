@@ -13,7 +13,7 @@ name: graph_paper
 # seed within 5 %; on the maze it was second to 0.1 (5.52 % against 4.49 %, overlapping).
 epsilon: 0.05
 goal_bias: false            # §4.1 samples candidates only by random steps
-goal_bias_once: false
+goal_bias_repeat: every_step
 shortcut_candidates: 0      # ... and no chord candidates on the best path
 shortcut_new_states: false
 shortcut_region: segment

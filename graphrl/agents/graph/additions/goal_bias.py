@@ -15,27 +15,34 @@ from graphrl.tasks.base import Prior
 GOAL_DOORSTEP_MARGIN = 2.0
 
 
+# how often a node proposes the goal state (`agent.goal_bias_repeat`)
+REPEATS = ("every_step", "once", "until_missed")
+
+
 class GoalBias:
-    def __init__(self, prior: Prior, once: bool = False) -> None:
+    def __init__(self, prior: Prior, repeat: str = "every_step") -> None:
         assert prior.goal_known, "goal bias needs a known goal region"
+        assert repeat in REPEATS, repeat
         self.prior = prior
-        self.once = once
+        self.repeat = repeat
         self.proposed = 0  # candidates proposed so far
-        self._proposed_from: set[int] = set()  # nodes it has proposed from (with `once`)
+        self._done: set[int] = set()  # nodes that propose no more
 
     def candidates(self, here: np.ndarray, t_max: float,
                    node: int | None = None) -> np.ndarray | None:
         """The goal state to propose from `here` (1, d), or None when the goal is out of reach.
 
-        The proposal is a function of `here` alone. With `once`, node `node` gets it only
-        the first time: otherwise, where the straight move to the goal is blocked part way,
-        it is proposed again at every step, keeps the best exit value (a goal state's σ
+        The proposal is a function of `here` alone, so by default (`every_step`) a node
+        proposes the same state at every step there. Where the straight move to the goal
+        is blocked part way, that proposal keeps the best exit value (a goal state's σ
         looks only at goal nodes, and there are none yet) and is tried again and again
-        (arm, start in the gap: 900 s of the same 0.5 s move, README "Figure 5").
+        (arm, a start in the gap: 900 s of the same 0.5 s move; README, Figure 5). `once`:
+        a node proposes it the first time only; `until_missed`: until a move from the node
+        to a goal state missed it (`missed`).
         """
         prior, delta = self.prior, self.prior.controller.delta
         reach = t_max * prior.v_max
-        if self.once and node in self._proposed_from:
+        if node in self._done:
             return None
         if float(prior.goal.distance(here)) > reach:
             return None
@@ -43,6 +50,13 @@ class GoalBias:
         if float(prior.distance(near, here)) <= delta:
             near = prior.goal.nearest_point(here, margin=GOAL_DOORSTEP_MARGIN * delta)
         self.proposed += 1
-        if self.once and node is not None:
-            self._proposed_from.add(node)
+        if self.repeat == "once" and node is not None:
+            self._done.add(node)
         return near[None]
+
+    def missed(self, node: int, target: np.ndarray, reached: np.ndarray) -> None:
+        """A move from `node` to `target` ended at `reached`: if it was a move to a goal
+        state that missed, `until_missed` stops proposing from that node."""
+        if (self.repeat == "until_missed" and bool(self.prior.in_goal(target))
+                and float(self.prior.distance(reached, target)) > self.prior.controller.delta):
+            self._done.add(node)
