@@ -14,7 +14,8 @@ counts, per episode, the steps of two kinds that once trapped the arm for whole 
 Both columns also give the training time those steps took. Analysis only: it reads the
 run's transitions, nothing of the hidden world.
 
-    python benchmarks/stuck_steps.py RUN_DIR [override ...]   # e.g. agent.goal_bias_repeat=until_missed
+    python benchmarks/stuck_steps.py RUN_DIR [override ...]
+    python benchmarks/stuck_steps.py RUN_DIR agent.goal_bias_repeat=until_missed
 """
 import sys
 import tempfile

@@ -289,6 +289,22 @@ def test_a_node_boxed_in_by_blocked_cones_still_has_a_fallback_move(compose_cfg,
     assert np.all(sampling.admissible(puddle_task.prior, start, steps))
 
 
+@pytest.mark.parametrize("repeat", ["every_step", "once", "until_missed"])
+def test_goal_bias_repeats_its_proposal_as_its_setting_says(puddle_task, repeat):
+    prior = puddle_task.prior
+    bias = GoalBias(prior, repeat)
+    here = np.array([0.9, 0.9])  # the goal (x + y >= 1.9) within one step
+    first = bias.candidates(here, 0.2, node=3)
+    assert first is not None and bool(prior.in_goal(first[0]))
+    again = bias.candidates(here, 0.2, node=3)
+    assert (again is None) == (repeat == "once")
+    # a move from node 3 to the goal state that stopped short of it
+    bias.missed(3, first[0], here)
+    after = bias.candidates(here, 0.2, node=3)
+    assert (after is None) == (repeat != "every_step")
+    assert bias.candidates(here, 0.2, node=4) is not None  # other nodes still propose
+
+
 def trained_agent(compose_cfg, puddle_task, *overrides, episodes=6, seed=0):
     cfg = compose_cfg(*overrides)
     agent = make_agent(agent_params(cfg), puddle_task.prior,
