@@ -304,6 +304,30 @@ def _workers() -> list[int]:
 WORKER_GRACE = 3.0  # seconds the workers get to write what they have
 
 
+def _quiet_resource_tracker() -> None:
+    """Start joblib's (loky's) resource tracker now, with its stderr on /dev/null.
+
+    It outlives the sweep by a moment and, after workers were stopped by a signal, warns
+    about the semaphores it then cleans up itself (with a traceback at times): lines after
+    the sweep's own last line that tell a user nothing. The launcher later finds it
+    running and uses it as it is.
+    """
+    try:
+        from joblib.externals.loky.backend import resource_tracker
+    except ImportError:  # another launcher's environment: nothing to quiet
+        return
+    # the tracker inherits file descriptor 2 itself: point it at /dev/null while it starts
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 2)
+        try:
+            resource_tracker.ensure_running()
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
 @contextlib.contextmanager
 def _sweep_sigterm():
     """SIGTERM to a sweep's launching process: passed on to its workers first (each writes
@@ -354,6 +378,8 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
     if any(a in ("--help", "-h") for a in args):
         _help_without_schemas(entry)
         return
+    if sweep:
+        _quiet_resource_tracker()
     try:
         # SIGTERM as Ctrl-C: a run writes what it has; a sweep passes it on to its jobs
         with interrupts(), (_sweep_sigterm() if sweep else contextlib.nullcontext()):
