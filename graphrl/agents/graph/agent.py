@@ -127,8 +127,8 @@ class GraphAgent:
         has no option). If the blocked cones rule out every candidate there, the drawn
         ones are returned as they are: a node whose every direction was seen blocked
         nearby would otherwise have no move at all, and the agent pressed into the same
-        obstacle for the rest of the episode (arm, Fig. 5's seed 2: 163 nodes from 880 s
-        to 2260 s; README, Figure 5).
+        obstacle for the rest of the episode (arm, Fig. 5's seed 2: 580 s of its 3000 s
+        in such steps; README, Figure 5).
         """
         here = self.graph.positions[x]
         n = max(1, int(round(self._sched(self.p.schedule.n_candidates))))
