@@ -166,6 +166,19 @@ def test_a_switch_added_since_a_run_counts_as_what_the_run_did(finished, tmp_pat
     assert not run_completed(copy, on)
 
 
+@pytest.mark.parametrize("once, repeat", [(False, "every_step"), (True, "once")])
+def test_a_run_with_the_renamed_goal_bias_switch_still_loads(once, repeat):
+    from omegaconf import OmegaConf
+
+    from graphrl.app.main import _upgrade
+
+    # main at 5dec8b7 wrote `goal_bias_once`; 3267093 made it `goal_bias_repeat`
+    old = OmegaConf.create({"agent": {"kind": "graph", "goal_bias_once": once},
+                            "controller": {}, "task": {"kind": "puddle"}})
+    agent = _upgrade(old).agent
+    assert agent.goal_bias_repeat == repeat and "goal_bias_once" not in agent
+
+
 def test_precheck_counts_completed_jobs_in_one_line(finished, tmp_path, capsys):
     import shutil
 

@@ -418,7 +418,9 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("path_refinement", 1.0)
         cfg.agent.setdefault("shortcut_region", "segment")
         cfg.agent.setdefault("shortcut_detours", False)
-        cfg.agent.setdefault("goal_bias_repeat", "every_step")
+        # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093
+        once = cfg.agent.pop("goal_bias_once", False)
+        cfg.agent.setdefault("goal_bias_repeat", "once" if once else "every_step")
     for marker, kind, grids in _OLD_TASK_KINDS:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind
