@@ -47,11 +47,24 @@ class Budget:
     eval_every: int  # episodes between evaluations of the greedy policy
     # rollouts per evaluation: under noise a return is a random variable, so it is averaged
     eval_rollouts: int
+    # also evaluate after each episode that takes training time past the next multiple of
+    # this many seconds (None: episodes only). Agents whose episodes last 2 s and 30 s are
+    # then evaluated at the same training times, so "first goal" means the same for both.
+    eval_every_time: float | None = None
 
     def __post_init__(self) -> None:
         positive(self, "max_training_time")
         for key in ("max_episodes", "eval_every", "eval_rollouts"):
             at_least(self, key, 1)
+        if self.eval_every_time is not None:
+            positive(self, "eval_every_time")
+
+    def evaluate_now(self, episode: int, training_time: float, last_eval_time: float) -> bool:
+        """Whether the episode just ended is followed by an evaluation (besides the last)."""
+        if episode % self.eval_every == 0:
+            return True
+        step = self.eval_every_time
+        return step is not None and training_time // step > last_eval_time // step
 
 
 @dataclass
@@ -166,6 +179,7 @@ def train(task: Task, agent: Agent, budget: Budget, seed: int, rng: np.random.Ge
             snapshot(f"t{pending.pop(0):g}")
         done = (agent.episode >= budget.max_episodes
                 or agent.training_time >= budget.max_training_time)
-        if agent.episode % budget.eval_every == 0 or done:
+        last = rows[-1]["training_time"]
+        if done or budget.evaluate_now(agent.episode, agent.training_time, last):
             final = evaluate()
     return RunResult(rows, final, agent)

@@ -46,6 +46,27 @@ def test_same_seed_identical_results(compose_cfg, tmp_path):
     assert not c.drop(columns="wall_time").equals(a.drop(columns="wall_time"))
 
 
+@pytest.mark.parametrize("agent", ["graph", "ps_coarse"])
+def test_evaluating_by_training_time_adds_rows_and_changes_no_learning(compose_cfg, tmp_path,
+                                                                        agent):
+    base = ("train.max_training_time=60", "seed=3", f"agent={agent}")
+    run_train(compose_cfg(*base), tmp_path / "a")
+    run_train(compose_cfg(*base, "train.eval_every_time=2"), tmp_path / "b")
+    a = pd.read_parquet(tmp_path / "a" / "metrics.parquet").drop(columns="wall_time")
+    b = pd.read_parquet(tmp_path / "b" / "metrics.parquet").drop(columns="wall_time")
+    assert len(b) > len(a)
+    # each added evaluation follows the episode that took training time past a multiple of
+    # 2 s; the others are every 5 episodes, as before
+    t, ep = b.training_time.to_numpy(), b.episode.to_numpy()
+    assert ((t[1:-1] // 2 > t[:-2] // 2) | (ep[1:-1] % 5 == 0)).all()
+    assert (t[1:-1] // 2 > t[:-2] // 2).sum() > len(a)
+    # the rows of the episodes both evaluated are the same: evaluating reads, never learns
+    shared = b[b.episode.isin(a.episode)].reset_index(drop=True)
+    pd.testing.assert_frame_equal(a, shared)
+    assert pq.read_table(tmp_path / "a" / "best_path.parquet").equals(
+        pq.read_table(tmp_path / "b" / "best_path.parquet"))
+
+
 def test_metrics_schema(compose_cfg, tmp_path):
     run_train(compose_cfg("train.max_training_time=20"), tmp_path)
     table = pq.read_table(tmp_path / "metrics.parquet")

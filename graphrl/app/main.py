@@ -405,6 +405,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
             cfg.agent.schedule = cfg.schedule
         del cfg["schedule"]
     cfg.controller.pop("name", None)
+    cfg.train.setdefault("eval_every_time", None)  # runs from before it: episodes only
     if cfg.agent.get("kind") == "graph":
         # runs from before these additions had switches: the behaviour they had then
         cfg.agent.setdefault("link_came_from", True)

@@ -12,6 +12,10 @@ train:
   # 3000 s lets every agent's curve flatten (README).
   max_training_time: 3000
   eval_every: 5
+  # and every 10 s of training time: a graph episode lasts up to 30 s early on, a PS
+  # episode about 2 s, so every 5 episodes alone put the graph agent's first evaluations at
+  # 150 s and 300 s and PS's every 10 s ("first goal" measured at different resolutions)
+  eval_every_time: 10
 snapshots:
   first_goal: true
 
