@@ -138,7 +138,7 @@ def bench_phases() -> pd.DataFrame:
 
     object.__setattr__(task, "environment", environment)
     t0 = time.perf_counter()
-    train(task, agent, Budget(900.0, 100000, 5, 1), 0, run_rng, -1.0, "graph")
+    train(task, agent, Budget(900.0, 100000, 5, 1, None), 0, run_rng, -1.0, "graph")
     total = time.perf_counter() - t0
     # incorporate's own replan (line 23) is planning, not incorporation
     incorporation = spent.pop("incorporation (+ planning)") - spent["planning, line 23"]

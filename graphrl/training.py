@@ -50,7 +50,7 @@ class Budget:
     # also evaluate after each episode that takes training time past the next multiple of
     # this many seconds (None: episodes only). Agents whose episodes last 2 s and 30 s are
     # then evaluated at the same training times, so "first goal" means the same for both.
-    eval_every_time: float | None = None
+    eval_every_time: float | None
 
     def __post_init__(self) -> None:
         positive(self, "max_training_time")

@@ -67,7 +67,7 @@ def build(compose_cfg, *overrides: str, seed: int = 0):
 def test_baseline_reaches_goal_on_easy_task(compose_cfg, preset, budget, bound):
     for seed in range(3):  # the bound holds on every seed, not on one lucky one
         _, task, agent = build(compose_cfg, f"agent={preset}", *EASY, seed=seed)
-        result = train(task, agent, Budget(budget, 100000, 5, 1), seed,
+        result = train(task, agent, Budget(budget, 100000, 5, 1, None), seed,
                        np.random.default_rng(seed + 1), EASY_OPTIMUM, preset)
         last = result.rows[-1]
         assert last["eval_reached_goal"], (seed, result.rows[-3:])
@@ -308,7 +308,7 @@ def test_baselines_work_in_3d(spec, goal, budget):
     optimum = -float(goal.distance(start))
     for seed in range(3):  # on every seed, not on one lucky one
         agent = make_agent(spec, prior, np.random.default_rng(seed))
-        result = train(task, agent, Budget(budget, 100000, 5, 1), seed,
+        result = train(task, agent, Budget(budget, 100000, 5, 1, None), seed,
                        np.random.default_rng(seed + 1), optimum, spec.kind)
         assert result.final.reached_goal, seed
         assert result.final.ret >= 2.0 * optimum, seed

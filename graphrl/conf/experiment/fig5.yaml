@@ -1,7 +1,7 @@
 # @package _global_
-# Figure 5 of the paper: the graph agent against prioritized sweeping at three grid
-# densities on the 3-link arm, 10 seeds each, same budget for every agent. Figure 4 is
-# drawn from the graph agent's seed-0 run.
+# Figure 5 of the paper: the graph agent against prioritized sweeping on the 3-link arm, at
+# four grid densities (12³, 18³, 27³ and 36³ cells; the paper gives none), 10 seeds each,
+# same budget for every agent. Figure 4 is drawn from the graph agent's seed-0 run.
 #   graphrl train -m experiment=fig5        (or: make figures)
 defaults:
   - override /task: arm3   # which also selects the arm-scaled graph agent and schedules
@@ -22,7 +22,7 @@ snapshots:
 hydra:
   sweeper:
     params:
-      agent: graph_arm,ps_arm_coarse,ps_arm_medium,ps_arm_fine
+      agent: graph_arm,ps_arm_coarse,ps_arm_medium,ps_arm_fine,ps_arm_finest
       seed: range(10)
   sweep:
     dir: outputs/experiments/fig5
