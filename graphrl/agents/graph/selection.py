@@ -46,16 +46,17 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     v_exp = planners.value_exp_at([j for j, _ in succ]).tolist()
     options: list[Option] = [(reward[e] + v, j, None)
                              for (j, e), v in zip(succ, v_exp, strict=True)]
-    items = q.by_parent.get(x, ())
-    if items:
-        active, in_targets = q.active, q.in_targets
-        exit_value, kind, edge = q.exit_value, q.kind, q.edge
-        for i in items:
-            if active[i] and in_targets[i]:
-                if kind[i] == NODE:
-                    options.append((float(exit_value[i]), None, i))
-                else:
-                    options.append((float(exit_value[i]), g.dst[int(edge[i])], i))
+    items = np.asarray(q.by_parent.get(x, ()), dtype=np.int64)
+    items = items[q.active[items] & q.in_targets[items]]
+    if len(items):
+        # an exploration node's option has no destination node; an edge's, the edge's end
+        # (read for edge items only: before the first edge there is no end to read)
+        ends = np.full(len(items), -1, dtype=np.int64)
+        on_edge = q.kind[items] != NODE
+        ends[on_edge] = g.arrays.dst[q.edge[items[on_edge]]]
+        for v, j, i in zip(q.exit_value[items].tolist(), ends.tolist(), items.tolist(),
+                           strict=True):
+            options.append((v, None if j < 0 else j, i))
     delta = prior.controller.delta
 
     def target(o: Option) -> np.ndarray:

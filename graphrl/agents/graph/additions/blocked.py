@@ -68,9 +68,9 @@ class BlockedCones:
             return
         g, q = self.graph, self.queue
         here = g.positions[x]
-        items = [i for i in q.by_parent.get(x, ()) if q.active[i]]
-        if items:
-            ids = np.array(items)
+        ids = np.asarray(q.by_parent.get(x, ()), dtype=np.int64)
+        ids = ids[q.active[ids]]
+        if len(ids):
             # a node item's target is its own position, an edge item's the edge's end (read
             # only for edge items: before the first edge there is no end to read)
             pos = q.pos[ids].copy()
