@@ -226,3 +226,18 @@ def test_reference_line_says_what_the_reference_is(tmp_path):
     assert kinds == {reference_label(arm)}
     kinds = {c["optimal_kind"] for c in agent_curves(collect_runs([tmp_path / "a"]))}
     assert kinds == {"oracle"}
+
+
+def test_the_arm_figure_reads_the_path_times_as_they_are_stored(tmp_path):
+    from graphrl.analysis.arm_plots import path_states
+    from graphrl.training import Rollout
+
+    # three moves of 0.5, 0.25 and 0.25 s: the table stores the time since the start
+    states = [np.zeros(3), np.ones(3), 2 * np.ones(3), 3 * np.ones(3)]
+    path = Rollout(-1.5, True, 1.0, states=states, rewards=[-0.75, -0.4, -0.35],
+                   times=[0.5, 0.75, 1.0])
+    pq.write_table(path.table(), tmp_path / "best_path.parquet")
+    got_states, times, ret = path_states(tmp_path, 3)
+    np.testing.assert_array_equal(times, [0.0, 0.5, 0.75, 1.0])  # not summed once more
+    np.testing.assert_array_equal(got_states, np.array(states))
+    assert ret == pytest.approx(-1.5)

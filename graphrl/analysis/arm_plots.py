@@ -20,10 +20,12 @@ START, END, TIP, GOAL = "#0072B2", "#D55E00", "#E69F00", "#009E73"
 
 
 def path_states(run_dir: Path, dim: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """States, times and return of the run's best (greedy) path."""
+    """States, times and return of the run's best (greedy) path.
+
+    The table's `time` is already the time since the start (`Rollout.table`)."""
     path = pq.read_table(Path(run_dir) / "best_path.parquet").to_pandas()
     states = path[[f"x{k}" for k in range(dim)]].to_numpy()
-    return states, np.cumsum(path["time"].to_numpy()), float(path["reward"].sum())
+    return states, path["time"].to_numpy(), float(path["reward"].sum())
 
 
 def along(states: np.ndarray, times: np.ndarray, every: float) -> np.ndarray:
