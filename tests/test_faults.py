@@ -174,9 +174,10 @@ def test_a_run_with_the_renamed_goal_bias_switch_still_loads(once, repeat):
 
     # main at 5dec8b7 wrote `goal_bias_once`; 3267093 made it `goal_bias_repeat`
     old = OmegaConf.create({"agent": {"kind": "graph", "goal_bias_once": once},
-                            "controller": {}, "task": {"kind": "puddle"}})
-    agent = _upgrade(old).agent
-    assert agent.goal_bias_repeat == repeat and "goal_bias_once" not in agent
+                            "controller": {}, "task": {"kind": "puddle"}, "train": {}})
+    new = _upgrade(old)
+    assert new.agent.goal_bias_repeat == repeat and "goal_bias_once" not in new.agent
+    assert new.train.eval_every_time is None  # and, from before it, episodes-only evaluation
 
 
 def test_precheck_counts_completed_jobs_in_one_line(finished, tmp_path, capsys):
