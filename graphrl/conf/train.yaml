@@ -29,7 +29,7 @@ train:
   eval_every: 5
   eval_rollouts: 1   # averaged rollouts per evaluation (the noise experiment uses more)
   # also evaluate once training time passes each multiple of this many seconds (null:
-  # every eval_every episodes only; Fig. 5 sets it, README "Figure 5")
+  # every eval_every episodes only; Fig. 5 and both Fig. 3(a) sweeps set it, README "Figure 5")
   eval_every_time: null
 oracle:
   # grid points on the longest side, coarse to fine (the finest two are compared);
