@@ -143,6 +143,22 @@ class ExplorationQueue:
     def active_ids(self) -> np.ndarray:
         return np.flatnonzero(self.active[: self.n])
 
+    def live_items(self, parent: int) -> np.ndarray:
+        """The parent's active items, in the order they were queued."""
+        ids = np.asarray(self.by_parent.get(parent, ()), dtype=np.int64)
+        return ids[self.active[ids]]
+
+    def item_ends(self, ids: np.ndarray, edge_dst: np.ndarray) -> np.ndarray:
+        """The node each item leads to: an exploration edge's end, -1 for an exploration node.
+
+        `edge_dst` (the graph's edge ends) is read for edge items only: before the first edge
+        there is no end to read.
+        """
+        ends = np.full(len(ids), -1, dtype=np.int64)
+        on_edge = self.kind[ids] != NODE
+        ends[on_edge] = edge_dst[self.edge[ids[on_edge]]]
+        return ends
+
     def select_targets(self, path_value: np.ndarray, theta_sigma: float,
                        stale_edges: Callable[[np.ndarray], np.ndarray],
                        edge_floor: float = -np.inf, eligible_max: bool = False) -> None:
@@ -188,9 +204,8 @@ class ExplorationQueue:
     def best_exits(self, parent: int,
                    masks: tuple[np.ndarray | None, ...]) -> list[float | None]:
         """`best_exit` for each mask, from one read of the parent's items."""
-        items = np.asarray(self.by_parent.get(parent, ()), dtype=np.int64)
-        if len(items):
-            items = items[self.active[items]]
+        items = self.live_items(parent)
+        if parent in self.by_parent:
             self.by_parent[parent] = items.tolist()  # prune consumed items as we go
         best: list[float | None] = []
         for mask in masks:

@@ -14,7 +14,7 @@ import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.planners import GraphPlanners
-from graphrl.agents.graph.queue import NODE, ExplorationQueue
+from graphrl.agents.graph.queue import ExplorationQueue
 from graphrl.tasks.base import Prior
 
 
@@ -46,14 +46,11 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     v_exp = planners.value_exp_at([j for j, _ in succ]).tolist()
     options: list[Option] = [(reward[e] + v, j, None)
                              for (j, e), v in zip(succ, v_exp, strict=True)]
-    items = np.asarray(q.by_parent.get(x, ()), dtype=np.int64)
-    items = items[q.active[items] & q.in_targets[items]]
+    items = q.live_items(x)
+    items = items[q.in_targets[items]]
     if len(items):
         # an exploration node's option has no destination node; an edge's, the edge's end
-        # (read for edge items only: before the first edge there is no end to read)
-        ends = np.full(len(items), -1, dtype=np.int64)
-        on_edge = q.kind[items] != NODE
-        ends[on_edge] = g.arrays.dst[q.edge[items[on_edge]]]
+        ends = q.item_ends(items, g.arrays.dst)
         for v, j, i in zip(q.exit_value[items].tolist(), ends.tolist(), items.tolist(),
                            strict=True):
             options.append((v, None if j < 0 else j, i))

@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.exploration import local_gp
 from graphrl.agents.graph.planners import GraphPlanners
-from graphrl.agents.graph.queue import NODE, ExplorationQueue
+from graphrl.agents.graph.queue import ExplorationQueue
 from graphrl.tasks.norms import axis_norms
 
 # below this length a step has no direction (guards the division that normalises it)
@@ -68,14 +68,12 @@ class BlockedCones:
             return
         g, q = self.graph, self.queue
         here = g.positions[x]
-        ids = np.asarray(q.by_parent.get(x, ()), dtype=np.int64)
-        ids = ids[q.active[ids]]
+        ids = q.live_items(x)
         if len(ids):
-            # a node item's target is its own position, an edge item's the edge's end (read
-            # only for edge items: before the first edge there is no end to read)
+            # a node item's target is its own position, an edge item's the edge's end
             pos = q.pos[ids].copy()
-            on_edge = q.kind[ids] != NODE
-            pos[on_edge] = g.positions[g.arrays.dst[q.edge[ids[on_edge]]]]
+            ends = q.item_ends(ids, g.arrays.dst)
+            pos[ends >= 0] = g.positions[ends[ends >= 0]]
             dead = ids[self.in_cone(here, pos)]
             if len(dead):
                 q.deactivate(dead)
