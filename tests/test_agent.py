@@ -534,7 +534,21 @@ def test_line_8_exempts_the_shortcut_candidates(compose_cfg, puddle_task):
     x = int(agent.planners.best_path()[0])
     theta = agent.theta_exp_min(x)
     var = np.array([theta / 2, theta * 2, theta / 2, theta * 2])  # 2 random, 2 shortcuts
-    assert agent.density_test(var, 2, x).tolist() == [False, True, True, True]
+    cand = np.array([[0.5, 0.5], [0.6, 0.6], [0.5, 0.5], [0.6, 0.6]])
+    assert agent.density_test(cand, var, 2, x).tolist() == [False, True, True, True]
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_new_states_only_rejects_random_candidates_within_delta_of_a_node(compose_cfg,
+                                                                          puddle_task, on):
+    cfg = compose_cfg(f"agent.new_states_only={str(on).lower()}")
+    agent = make_agent(agent_params(cfg), puddle_task.prior, np.random.default_rng(0))
+    a = agent.insert_new_node(np.array([0.7, 0.5]), came_from=0).node
+    delta = agent.controller.delta
+    # random candidates: 0.9 δ from node a, 1.1 δ from it; then a shortcut 0.5 δ from it
+    cand = np.array([[0.7 + 0.9 * delta, 0.5], [0.7, 0.5 + 1.1 * delta], [0.7, 0.5 + delta / 2]])
+    var = np.ones(3)  # every one passes the variance test
+    assert agent.density_test(cand, var, 2, a).tolist() == [not on, True, True]
 
 
 @pytest.mark.parametrize("factor", [1.0, 0.1])

@@ -105,7 +105,7 @@ class GraphAgent:
             if self.shortcuts is not None:
                 candidates = np.vstack([candidates, self.shortcuts.candidates(x)])
             score = self.scorer.exploration_score(candidates, x)        # line 7
-            keep = self.density_test(score.var, n_random, x)               # line 8
+            keep = self.density_test(candidates, score.var, n_random, x)   # line 8
             self.queue.insert_exploration_node(x, candidates[keep], score.sigma[keep],
                                                score.exit_value[keep])  # line 9
             if self.cones is not None:
@@ -145,15 +145,24 @@ class GraphAgent:
             keep = free if free.any() or not fallback else keep
         return cand[keep]
 
-    def density_test(self, var: np.ndarray, n_random: int, x: int) -> np.ndarray:
+    def density_test(self, candidates: np.ndarray, var: np.ndarray, n_random: int,
+                     x: int) -> np.ndarray:
         """Line 8: which candidates sampled at node x are kept (var_σ above θexp_min).
 
         The shortcut candidates (after the first n_random) are exempt: one lies next to the
         node it would replace, so its variance is low by construction and the test would
         reject nearly every one. (Testing the triangle's candidates too measured worse on
         the maze: README, "Shortcuts in the path triangle".)
+
+        Addition (new_states_only): a candidate within δ of a node is also rejected. Line 20
+        makes an arrival there that node, so exploring it adds no state; late in a run, with
+        θexp_min lowered along the path, such candidates passed the variance test and held
+        the θσ window (puddle seed 8 at 1800 s: 1228 of its 1312 targets).
         """
         keep = var > self.theta_exp_min(x)
+        if self.p.new_states_only and n_random:
+            nearest, _ = self.graph.k_nearest(candidates[:n_random], 1)
+            keep[:n_random] &= nearest[:, 0] > self.controller.delta
         if self.shortcuts is not None:
             keep[n_random:] = True
         return keep

@@ -40,6 +40,7 @@ class GraphAgentParams:
     eligible_sigma_max: bool  # addition: σ_max of θσ over the items that may be targets only
     bound_edge_rewards: bool  # addition: an observed edge reward is capped at r̂ of its ends
     path_refinement: float    # addition: θexp_min times this at the best path's nodes (1: off)
+    new_states_only: bool     # addition: line 8 also rejects candidates within δ of a node
     schedule: ExplorationSchedules
     kind: str = "graph"
 

@@ -29,4 +29,5 @@ bound_exploration_edges: false  # §4.6: an edge that shortens the path to its e
 eligible_sigma_max: false   # §4.3: σ_max over all of Q
 bound_edge_rewards: false   # §4.6 update_edge: the observed reward as it is
 path_refinement: 1.0        # §4.2: one θexp_min for every candidate
+new_states_only: false      # §4.2: the variance test alone decides what is novel
 rescore_targets: false      # §4.3: a candidate is scored once
