@@ -44,7 +44,8 @@ class ExplorationQueue:
         self.active = np.zeros(capacity, dtype=bool)
         # items within θσ of σ_max as of the last `select_targets` (the terminals of V^exp)
         self.in_targets = np.zeros(capacity, dtype=bool)
-        self.by_parent: dict[int, list[int]] = {}
+        # each parent's items, ascending (consumed ones are dropped when read, see best_exits)
+        self.by_parent: dict[int, np.ndarray] = {}
         # nodes whose exits (best exit value among their items) may have changed since the
         # planners last read them: the one place this state lives, drained by take_changed
         self.changed: set[int] = set()
@@ -67,10 +68,11 @@ class ExplorationQueue:
         self.pos[:m] = self.pos[live]
         self.active[m:n] = False
         self.in_targets[m:n] = False
-        by_parent: dict[int, list[int]] = {}
-        for i, p in enumerate(self.parent[:m].tolist()):
-            by_parent.setdefault(p, []).append(i)
-        self.by_parent = by_parent
+        parents = self.parent[:m]
+        order = np.argsort(parents, kind="stable")  # each parent's items stay ascending
+        keys, starts = np.unique(parents[order], return_index=True)
+        self.by_parent = (dict(zip(keys.tolist(), np.split(order, starts[1:]), strict=True))
+                          if m else {})
         self.n = m
 
     def _grow(self, extra: int) -> None:
@@ -93,7 +95,7 @@ class ExplorationQueue:
         if not m:
             return np.zeros(0, dtype=np.int64)
         self._grow(m)
-        ids = np.arange(self.n, self.n + m)
+        ids = np.arange(self.n, self.n + m, dtype=np.int64)
         self.kind[ids] = kind
         self.parent[ids] = parent
         self.pos[ids] = pos
@@ -101,7 +103,8 @@ class ExplorationQueue:
         self.exit_value[ids] = exit_value
         self.edge[ids] = -1 if edge is None else edge
         self.active[ids] = True
-        self.by_parent.setdefault(parent, []).extend(ids.tolist())
+        old = self.by_parent.get(parent)
+        self.by_parent[parent] = ids if old is None else np.concatenate([old, ids])
         self.n += m
         self.changed.add(parent)
         return ids
@@ -145,7 +148,9 @@ class ExplorationQueue:
 
     def live_items(self, parent: int) -> np.ndarray:
         """The parent's active items, in the order they were queued."""
-        ids = np.asarray(self.by_parent.get(parent, ()), dtype=np.int64)
+        ids = self.by_parent.get(parent)
+        if ids is None:
+            return np.zeros(0, dtype=np.int64)
         return ids[self.active[ids]]
 
     def item_ends(self, ids: np.ndarray, edge_dst: np.ndarray) -> np.ndarray:
@@ -206,7 +211,7 @@ class ExplorationQueue:
         """`best_exit` for each mask, from one read of the parent's items."""
         items = self.live_items(parent)
         if parent in self.by_parent:
-            self.by_parent[parent] = items.tolist()  # prune consumed items as we go
+            self.by_parent[parent] = items  # prune consumed items as we go
         best: list[float | None] = []
         for mask in masks:
             sel = items if mask is None or not len(items) else items[mask[items]]

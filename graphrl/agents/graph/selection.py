@@ -27,8 +27,28 @@ class Action:
     item: int | None = None   # exploration-queue item consumed by this action
 
 
-# a candidate action: (value, node, item); its target is built only for the one chosen
-Option = tuple[float, int | None, int | None]
+@dataclass(frozen=True)
+class Options:
+    """The candidate actions at x, as arrays: value, destination node and Q item (-1: none).
+
+    Arrays rather than a list of tuples: late in a run a node can hold over a thousand live
+    θσ targets (puddle, θexp_min ending at 0.002: 1,570 options per step on average), and
+    building, filtering and sorting them one Python tuple at a time was most of the run.
+    """
+
+    value: np.ndarray
+    node: np.ndarray
+    item: np.ndarray
+
+
+
+def _edge_options(x: int, graph: StateGraph, values: np.ndarray) -> Options:
+    """x's real out-edges, each valued r(e) + value(its end), in the order of x's out-list."""
+    succ = graph.succ[x]
+    ends = np.fromiter(succ.keys(), dtype=np.int64, count=len(succ))
+    reward = np.fromiter((graph.reward[e] for e in succ.values()), dtype=float,
+                         count=len(succ))
+    return Options(reward + values, ends, np.full(len(ends), -1, dtype=np.int64))
 
 
 def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
@@ -37,39 +57,32 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
                   sample_new_node: Callable[[int], np.ndarray]) -> Action:
     """ε-greedy on V^exp over real out-edges and the exploration targets rooted at x."""
     g, q = graph, queue
-    pos = g.positions
-    reward = g.reward
-    # values as Python floats: the same sums as with numpy scalars, at a fraction of the
-    # cost (most options are discarded, so the loop's per-option cost is what counts)
-    succ = list(g.succ[x].items())
     # V^exp is read only here, at x's successors: its planner sweeps only as far as they need
-    v_exp = planners.value_exp_at([j for j, _ in succ]).tolist()
-    options: list[Option] = [(reward[e] + v, j, None)
-                             for (j, e), v in zip(succ, v_exp, strict=True)]
+    succ_nodes = np.fromiter(g.succ[x].keys(), dtype=np.int64, count=len(g.succ[x]))
+    options = _edge_options(x, g, planners.value_exp_at(succ_nodes))
     items = q.live_items(x)
     items = items[q.in_targets[items]]
     if len(items):
         # an exploration node's option has no destination node; an edge's, the edge's end
-        ends = q.item_ends(items, g.arrays.dst)
-        for v, j, i in zip(q.exit_value[items].tolist(), ends.tolist(), items.tolist(),
-                           strict=True):
-            options.append((v, None if j < 0 else j, i))
+        options = Options(np.concatenate([options.value, q.exit_value[items]]),
+                          np.concatenate([options.node, q.item_ends(items, g.arrays.dst)]),
+                          np.concatenate([options.item, items]))
     delta = prior.controller.delta
 
-    def target(o: Option) -> np.ndarray:
+    def target(o: Options, i: int) -> np.ndarray:
         # an exploration node's own position, else the position of the destination node
-        return q.pos[o[2]].copy() if o[1] is None else pos[o[1]]
+        return q.pos[o.item[i]].copy() if o.node[i] < 0 else g.positions[o.node[i]]
 
-    def moves(o: Option) -> bool:
+    def moves(o: Options, i: int) -> bool:
         # a target within δ of the actual state is "reached" without moving: a
         # zero-time transition that would let the agent cycle without the clock running
-        return math.isfinite(o[0]) and float(prior.distance(target(o), state)) > delta
+        return (math.isfinite(o.value[i])
+                and float(prior.distance(target(o, i), state)) > delta)
 
     best = _best_moving(options, moves)
     if best is None:
         # no exploration target is reachable: follow the task policy instead
-        v = planners.value(slice(None)).tolist()
-        options = [(reward[e] + v[j], j, None) for j, e in g.succ[x].items()]
+        options = _edge_options(x, g, planners.value(succ_nodes))
         best = _best_moving(options, moves)
     if best is None:
         # nothing known leads anywhere: step to a random neighbour state
@@ -77,20 +90,27 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
         t = cand[0] if len(cand) else prior.start
         return Action(np.asarray(t, dtype=float))
     if rng.uniform() < epsilon:
-        finite = [o for o in options if moves(o)]
+        finite = [i for i in range(len(options.value)) if moves(options, i)]
         best = finite[int(rng.integers(len(finite)))]
-    return Action(target(best), node=best[1], item=best[2])
+    node, item = int(options.node[best]), int(options.item[best])
+    return Action(target(options, best), node=None if node < 0 else node,
+                  item=None if item < 0 else item)
 
 
-def _best_moving(options: list[Option], moves: Callable[[Option], bool]) -> Option | None:
+def _best_moving(options: Options, moves: Callable[[Options, int], bool]) -> int | None:
     """The first option of largest value among those that move (None if none does).
 
-    The same as argmax over ``[o for o in options if moves(o)]``, but the distance test in
-    ``moves`` runs only on the options tried best-first until one moves, not on all.
+    The same as argmax over the options that move, but the distance test in ``moves``
+    runs only on the options tried best-first until one moves, not on all.
     """
-    order = sorted((i for i, o in enumerate(options) if math.isfinite(o[0])),
-                   key=lambda i: (-options[i][0], i))
-    for i in order:
-        if moves(options[i]):
-            return options[i]
+    # best-first over the finite values, ties to the earlier option: argmax returns the
+    # first maximum, and an option tried is set to -inf (usually the first one moves)
+    value = np.where(np.isfinite(options.value), options.value, -np.inf)
+    while len(value):
+        i = int(np.argmax(value))
+        if value[i] == -np.inf:
+            return None
+        if moves(options, i):
+            return i
+        value[i] = -np.inf
     return None
