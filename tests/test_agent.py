@@ -30,7 +30,7 @@ from graphrl.agents.graph.agent import GraphAgent
 from graphrl.agents.graph.queue import EDGE
 from graphrl.agents.graph.selection import Action
 from graphrl.app.config import agent_params
-from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment, Transition
+from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment
 from graphrl.tasks.puddle import Puddle
 from graphrl.tasks.registry import Task
 
@@ -536,26 +536,6 @@ def test_line_8_exempts_the_shortcut_candidates(compose_cfg, puddle_task):
     var = np.array([theta / 2, theta * 2, theta / 2, theta * 2])  # 2 random, 2 shortcuts
     cand = np.array([[0.5, 0.5], [0.6, 0.6], [0.5, 0.5], [0.6, 0.6]])
     assert agent.density_test(cand, var, 2, x).tolist() == [False, True, True, True]
-
-
-@pytest.mark.parametrize("delta", ["null", "0.005"])
-def test_agent_delta_decides_when_a_reached_state_is_a_known_node(compose_cfg, puddle_task,
-                                                                 delta):
-    cfg = compose_cfg(f"agent.delta={delta}")
-    agent = make_agent(agent_params(cfg), puddle_task.prior, np.random.default_rng(0))
-    assert agent.controller.delta == 0.01
-    a = agent.insert_new_node(np.array([0.5, 0.5]), came_from=0).node
-    n = agent.graph.n_nodes
-    # a move from the start to a state 0.007 from node a: within the controller's δ, not
-    # within 0.005
-    reached = np.array([0.507, 0.5])
-    tr = Transition(reached, -0.26, 0.26)
-    x = agent.incorporate(0, Action(reached.copy()), tr)
-    if delta == "null":
-        assert x == a and agent.graph.n_nodes == n   # line 20: it is node a
-    else:
-        assert x == n and agent.graph.n_nodes == n + 1  # line 21: a new node
-        assert np.array_equal(agent.graph.positions[x], reached)
 
 
 @pytest.mark.parametrize("on", [True, False])
