@@ -47,9 +47,6 @@ class GraphAgent:
     def __init__(self, prior: Prior, params: GraphAgentParams, rng: np.random.Generator) -> None:
         self.prior, self.p, self.rng = prior, params, rng
         self.controller = prior.controller
-        # Algorithm 1's δ (lines 16, 20): a reached state this near a node is that node.
-        # The controller's δ (its arrival radius) still decides what is a move at all.
-        self.delta = prior.controller.delta if params.delta is None else params.delta
         self.graph = StateGraph(prior.dim)
         self.queue = ExplorationQueue(prior.dim)
         self.planners = GraphPlanners(self.graph, params.goal_ends_exploration,
@@ -80,7 +77,7 @@ class GraphAgent:
                                              params.shortcut_candidates, params.shortcut_span,
                                              params.shortcut_new_states,
                                              params.shortcut_region,
-                                             params.shortcut_detours, self.delta)
+                                             params.shortcut_detours)
                           if params.shortcut_candidates > 0 else None)
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)
@@ -165,7 +162,7 @@ class GraphAgent:
         keep = var > self.theta_exp_min(x)
         if self.p.new_states_only and n_random:
             nearest, _ = self.graph.k_nearest(candidates[:n_random], 1)
-            keep[:n_random] &= nearest[:, 0] > self.delta
+            keep[:n_random] &= nearest[:, 0] > self.controller.delta
         if self.shortcuts is not None:
             keep[n_random:] = True
         return keep
@@ -198,7 +195,7 @@ class GraphAgent:
     def incorporate(self, x: int, action: Action, tr: Transition) -> int:
         """Lines 16-26: edge replacement, insert_new_node, update_edge; returns the new x."""
         g = self.graph
-        delta = self.controller.delta  # the controller's: did the move move, did it arrive
+        delta = self.controller.delta
         if action.item is not None:
             self.queue.deactivate(np.array([action.item]))  # the target is being explored
         if tr.duration <= 0.0:
@@ -220,7 +217,7 @@ class GraphAgent:
                 if listener is not None:
                     listener.blocked(blocked_from, action.target)
         if action.node is not None:
-            if self.prior.distance(g.positions[action.node], reached) <= self.delta:
+            if self.prior.distance(g.positions[action.node], reached) <= delta:
                 self.update_edge(x, action.node, tr.reward)  # line 25
                 return action.node
             if g.edge_id(x, action.node) is not None:
@@ -229,7 +226,7 @@ class GraphAgent:
                 self.insertion.delete_edge(x, action.node)
         # line 18: x' = x̂', the state actually reached (also for exploration nodes)
         near, dist = g.nearest(reached)
-        if dist <= self.delta:  # line 20: x̂' is a state we already know
+        if dist <= delta:  # line 20: x̂' is a state we already know
             if near != x:
                 self.update_edge(x, near, tr.reward)  # line 25
             return near

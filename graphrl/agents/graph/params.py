@@ -19,7 +19,6 @@ class GraphAgentParams:
     gp_noise: float           # GP observation noise: keeps the Gram matrix invertible
     epsilon: float            # ε of the ε-greedy exploration policy (Algorithm 1, line 13)
     neighbour_radius: float   # nodes within this radius get edges to/from a new node (§4.6)
-    delta: float | None       # Algorithm 1's δ (lines 16, 20); None: the controller's δ
     goal_bias: bool           # addition: propose the nearest goal state when within reach
     goal_bias_repeat: str     # ... from a node at every step, once, or until a try missed
     rescore_targets: bool     # addition: re-score the current θσ targets with the current V
@@ -47,8 +46,6 @@ class GraphAgentParams:
 
     def __post_init__(self) -> None:
         positive(self, "beta", "gp_noise", "neighbour_radius")
-        if self.delta is not None:
-            positive(self, "delta")
         at_least(self, "gp_neighbours", 1)
         in_range(self, "epsilon", 0.0, 1.0)
         positive(self, "dead_end_radius", allow_zero=True)

@@ -17,11 +17,6 @@ epsilon: 0.0          # ε-greedy: off; exploration is driven by Q (random edges
 # Edges to and from all nodes within this radius (plus the node it came from): a little
 # more than the longest early sampling step, so a new node links back into the graph.
 neighbour_radius: 0.12
-# Algorithm 1's δ (lines 16 and 20): a reached state within δ of a node is that node, and
-# an edge whose arrival misses its end by more is replaced. null: the controller's δ (its
-# arrival radius, 0.01), as Algorithm 1 shares one δ. The controller's δ still decides
-# what is a move at all (a target within it is reached without moving).
-delta: null
 goal_bias: true       # propose the nearest goal state once the goal is within one step
 # ... from a node at every step there (every_step), or only the first time (once), or until
 # a move from it to the goal missed (until_missed). On the arm `once` measured worse

@@ -79,8 +79,7 @@ def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
 class ShortcutCandidates:
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
                  planners: GraphPlanners, n: int, span: int, new_states: bool = False,
-                 region: str = "segment", detours: bool = False,
-                 same_state: float | None = None) -> None:
+                 region: str = "segment", detours: bool = False) -> None:
         if region not in REGIONS:
             raise ValueError(f"shortcut region {region!r}: allowed are {', '.join(REGIONS)}")
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
@@ -89,8 +88,6 @@ class ShortcutCandidates:
         self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.new_states = new_states  # only candidates farther than δ from every node
         self.detours = detours  # also a detour beside x's path edge where it cost more than r̂
-        # Algorithm 1's δ (lines 16, 20): a state this near a node is that node
-        self.same_state = prior.controller.delta if same_state is None else same_state
         self.proposed = 0   # candidates proposed so far
 
     def candidates(self, x: int) -> np.ndarray:
@@ -171,11 +168,9 @@ class ShortcutCandidates:
 
     def _kept(self, a: np.ndarray, m: np.ndarray, pts: np.ndarray) -> np.ndarray:
         """The points that are states the path (with new_states: the graph) lacks."""
-        # from a, a move to within the controller's δ does not move at all; within the
-        # agent's δ of m a point is the state m (line 20)
-        delta = self.same_state
-        keep = (self.prior.in_box(pts)
-                & (self.prior.distance(pts, a) > self.prior.controller.delta)
+        delta = self.prior.controller.delta
+        # within δ of a or of m a point is a state the path already has
+        keep = (self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
                 & (self.prior.distance(pts, m) > delta))
         if self.new_states:
             # ... and within δ of any node, a state the graph already has (line 20)
