@@ -67,7 +67,8 @@ eligible_sigma_max: false
 # of 10 maze seeds (median 2.28 -> 2.19 %); in runs that keep exploring (θexp_min ending
 # at 0.0005, 2700 s) the recorded best return beat its replay by 1-2 % without it, and the
 # median gap rose from 1.14 to 1.70 %; with it record and replay agree and 1.14 % holds
-# (README, "Why the path stops improving").
+# (README, "Why the path stops improving"). With today's other additions, off: puddle
+# 0.98 % against 0.53 %, maze 0.95 % against 0.93 % (README, the ablation's newest rows).
 bound_edge_rewards: true
 # Line 8's θexp_min is this factor lower for the candidates sampled at a node of the best
 # path: late in a run the path's neighbourhood is dense at β, and 99.98 % of its
@@ -75,7 +76,9 @@ bound_edge_rewards: true
 # floor everywhere (θexp_min ending at 0.0005) helped `puddle` but not the maze, where it
 # also admits candidates off the route. 0.1 on the path only, 10 seeds, 900 s: `puddle`
 # 1.35 -> 0.86 % (better on 10/10), maze 2.18 -> 1.71 % (8/10), at ~1.5x the wall time
-# (README, "Path refinement"). 1: off (one θexp_min for every candidate, as §4.2).
+# (README, "Path refinement"). With today's other additions, 1: puddle 0.57 % against
+# 0.53 %, maze 0.94 % against 0.93 %, at about 0.6x the wall time (the ablation's newest
+# rows). 1: off (one θexp_min for every candidate, as §4.2).
 path_refinement: 0.1
 # Line 8 also rejects a random candidate within δ of a node: line 20 makes an arrival there
 # that node, so it adds no state. Late in a run the lowered θexp_min along the path let
