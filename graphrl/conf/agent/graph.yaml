@@ -82,8 +82,8 @@ bound_edge_rewards: true
 path_refinement: 0.1
 # Line 8 also rejects a random candidate within δ of a node: line 20 makes an arrival there
 # that node, so it adds no state. Late in a run the lowered θexp_min along the path let
-# such candidates through (puddle seed 8 at 1800 s: 1228 of its 1312 θσ targets, and 400 s
-# without a new node). Off: 10 seeds on puddle, 0.53 % either way (README, "The plateau at
+# such candidates through (puddle seed 8 at 1800 s: 1228 of its 1312 θσ targets, and two
+# new nodes in its last 350 s). Off: 10 seeds on puddle, 0.53 % either way (README, "The plateau at
 # 0.53 %").
 new_states_only: false
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
