@@ -41,7 +41,6 @@ class Options:
     item: np.ndarray
 
 
-
 def _edge_options(x: int, graph: StateGraph, values: np.ndarray) -> Options:
     """x's real out-edges, each valued r(e) + value(its end), in the order of x's out-list."""
     succ = graph.succ[x]
