@@ -41,13 +41,15 @@ class Options:
     item: np.ndarray
 
 
-def _edge_options(x: int, graph: StateGraph, values: np.ndarray) -> Options:
-    """x's real out-edges, each valued r(e) + value(its end), in the order of x's out-list."""
+def _edge_options(x: int, graph: StateGraph,
+                  value_at: Callable[[np.ndarray], np.ndarray]) -> Options:
+    """x's real out-edges, each valued r(e) + value_at(its end), in the order of x's
+    out-list."""
     succ = graph.succ[x]
     ends = np.fromiter(succ.keys(), dtype=np.int64, count=len(succ))
     reward = np.fromiter((graph.reward[e] for e in succ.values()), dtype=float,
                          count=len(succ))
-    return Options(reward + values, ends, np.full(len(ends), -1, dtype=np.int64))
+    return Options(reward + value_at(ends), ends, np.full(len(ends), -1, dtype=np.int64))
 
 
 def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
@@ -57,8 +59,7 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     """ε-greedy on V^exp over real out-edges and the exploration targets rooted at x."""
     g, q = graph, queue
     # V^exp is read only here, at x's successors: its planner sweeps only as far as they need
-    succ_nodes = np.fromiter(g.succ[x].keys(), dtype=np.int64, count=len(g.succ[x]))
-    options = _edge_options(x, g, planners.value_exp_at(succ_nodes))
+    options = _edge_options(x, g, planners.value_exp_at)
     items = q.live_items(x)
     items = items[q.in_targets[items]]
     if len(items):
@@ -81,7 +82,7 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     best = _best_moving(options, moves)
     if best is None:
         # no exploration target is reachable: follow the task policy instead
-        options = _edge_options(x, g, planners.value(succ_nodes))
+        options = _edge_options(x, g, planners.value)
         best = _best_moving(options, moves)
     if best is None:
         # nothing known leads anywhere: step to a random neighbour state
