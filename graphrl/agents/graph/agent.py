@@ -77,7 +77,8 @@ class GraphAgent:
                                              params.shortcut_candidates, params.shortcut_span,
                                              params.shortcut_new_states,
                                              params.shortcut_region,
-                                             params.shortcut_detours)
+                                             params.shortcut_detours,
+                                             params.shortcut_spacing)
                           if params.shortcut_candidates > 0 else None)
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)

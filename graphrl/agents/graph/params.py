@@ -42,6 +42,9 @@ class GraphAgentParams:
     path_refinement: float    # addition: θexp_min times this at the best path's nodes (1: off)
     new_states_only: bool     # addition: line 8 also rejects candidates within δ of a node
     schedule: ExplorationSchedules
+    # addition: shortcut candidates lie farther than this from a, m (and every node);
+    # None: the controller's δ
+    shortcut_spacing: float | None = None
     kind: str = "graph"
 
     def __post_init__(self) -> None:
@@ -49,6 +52,8 @@ class GraphAgentParams:
         at_least(self, "gp_neighbours", 1)
         in_range(self, "epsilon", 0.0, 1.0)
         positive(self, "dead_end_radius", allow_zero=True)
+        if self.shortcut_spacing is not None:
+            positive(self, "shortcut_spacing")
         in_range(self, "dead_end_angle", 0.0, 90.0, hi_open=True)
         at_least(self, "shortcut_candidates", 0)
         at_least(self, "shortcut_span", 2)

@@ -124,3 +124,6 @@ shortcut_region: segment_or_triangle_sides
 # more candidate: a point beside that edge, up to half its length to either side. Alone
 # it changes little (`puddle` 0.63 %), with the triangle's sides it gives the numbers above.
 shortcut_detours: true
+# How far a shortcut candidate must lie from the path's nodes (and, with
+# shortcut_new_states, from every node). null: the controller's δ.
+shortcut_spacing: null

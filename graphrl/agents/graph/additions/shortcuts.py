@@ -79,7 +79,8 @@ def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
 class ShortcutCandidates:
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
                  planners: GraphPlanners, n: int, span: int, new_states: bool = False,
-                 region: str = "segment", detours: bool = False) -> None:
+                 region: str = "segment", detours: bool = False,
+                 spacing: float | None = None) -> None:
         if region not in REGIONS:
             raise ValueError(f"shortcut region {region!r}: allowed are {', '.join(REGIONS)}")
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
@@ -88,6 +89,8 @@ class ShortcutCandidates:
         self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.new_states = new_states  # only candidates farther than δ from every node
         self.detours = detours  # also a detour beside x's path edge where it cost more than r̂
+        # a candidate this near a or m (or, with new_states, any node) is not a new state
+        self.spacing = prior.controller.delta if spacing is None else spacing
         self.proposed = 0   # candidates proposed so far
 
     def candidates(self, x: int) -> np.ndarray:
@@ -168,12 +171,12 @@ class ShortcutCandidates:
 
     def _kept(self, a: np.ndarray, m: np.ndarray, pts: np.ndarray) -> np.ndarray:
         """The points that are states the path (with new_states: the graph) lacks."""
-        delta = self.prior.controller.delta
+        spacing = self.spacing
         # within δ of a or of m a point is a state the path already has
-        keep = (self.prior.in_box(pts) & (self.prior.distance(pts, a) > delta)
-                & (self.prior.distance(pts, m) > delta))
+        keep = (self.prior.in_box(pts) & (self.prior.distance(pts, a) > spacing)
+                & (self.prior.distance(pts, m) > spacing))
         if self.new_states:
             # ... and within δ of any node, a state the graph already has (line 20)
             nearest, _ = self.graph.k_nearest(pts, 1)
-            keep &= nearest[:, 0] > delta
+            keep &= nearest[:, 0] > spacing
         return pts[keep]
