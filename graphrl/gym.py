@@ -85,6 +85,7 @@ def make_task(preset: str, **kwargs: Any) -> Task:
         raise ConfigError("kind", f"={kind!r} is not one of: {', '.join(TASKS)}")
     params = build(TASKS[kind].params, values, "")
     controller = _preset("controller", "straight")
+    controller["delta"] = params.controller_delta  # the preset interpolates the task's
     if kwargs.get("control_interval") is not None:
         controller["interval"] = kwargs["control_interval"]
     controller = build(ControllerParams, controller, "control_interval")

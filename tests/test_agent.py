@@ -434,7 +434,7 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
                           "agent.shortcut_new_states=true", "agent.shortcut_detours=false",
                           f"agent.shortcut_region={region}",
                           episodes=10)
-    delta = puddle_task.prior.controller.delta
+    spacing = agent.shortcuts.spacing
     pos, path, found = agent.graph.positions, agent.planners.best_path(), 0
     for i, x in enumerate(path[:-2]):
         pts = agent.shortcuts.candidates(int(x))
@@ -444,7 +444,7 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
                     <= np.linalg.norm(m - a) + np.linalg.norm(b - m) + 1e-12)
         if len(pts):
             nearest, _ = agent.graph.k_nearest(pts, 1)
-            assert (nearest[:, 0] > delta).all()
+            assert (nearest[:, 0] > spacing).all()
         found += len(pts)
     assert found
 
@@ -454,14 +454,16 @@ def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg,
                           "agent.shortcut_new_states=true", "agent.shortcut_detours=false",
                           "agent.shortcut_region=segment",
                           episodes=3)
-    delta = puddle_task.prior.controller.delta
+    # agent.shortcut_spacing (graph.yaml: 2) is in units of the controller's δ
+    spacing = agent.shortcuts.spacing
+    assert spacing == pytest.approx(2 * puddle_task.prior.controller.delta)
     path, found = agent.planners.best_path(), 0
     for x in path[:-1]:
         pts = agent.shortcuts.candidates(int(x))
         assert len(pts) <= 2
         if len(pts):
             nearest, _ = agent.graph.k_nearest(pts, 1)
-            assert (nearest[:, 0] > delta).all()
+            assert (nearest[:, 0] > spacing).all()
         found += len(pts)
     assert found
     # off, the same draws as before the switch: one fraction per candidate

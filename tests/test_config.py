@@ -139,3 +139,17 @@ def test_a_task_built_outside_hydra_is_named_by_its_kind(compose_cfg):
 
     assert build_run_task(compose_cfg("task=arm3")).name == "arm3"
     assert build_run_task(compose_cfg("task=puddle_maze")).name == "puddle"
+
+
+@pytest.mark.parametrize("overrides, delta", [
+    ((), 0.005),                                       # the puddle worlds choose 0.005
+    (("task=puddle_maze",), 0.005),
+    (("task=arm3",), 0.01),                            # the arm: 0.01 rad
+    (("task.controller_delta=0.002",), 0.002),         # a task's δ set on the command line
+    (("controller.delta=0.02",), 0.02),                # ... and the controller's own key wins
+    (("controller=feedback",), 0.005),                 # the feedback preset reads it too
+])
+def test_the_controller_delta_is_the_tasks_unless_set(compose_cfg, overrides, delta):
+    from graphrl.app.main import build_run_task
+
+    assert build_run_task(compose_cfg(*overrides)).prior.controller.delta == delta

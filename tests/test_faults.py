@@ -180,6 +180,18 @@ def test_a_run_with_the_renamed_goal_bias_switch_still_loads(once, repeat):
     assert new.train.eval_every_time is None  # and, from before it, episodes-only evaluation
 
 
+def test_a_run_from_before_the_task_chose_its_delta_keeps_the_delta_it_ran_with():
+    from omegaconf import OmegaConf
+
+    from graphrl.app.main import _upgrade
+
+    old = OmegaConf.create({"agent": {"kind": "graph"}, "controller": {"delta": 0.01},
+                            "task": {"kind": "puddle"}, "train": {}})
+    new = _upgrade(old)
+    assert new.task.controller_delta == 0.01 and new.controller.delta == 0.01
+    assert new.agent.shortcut_spacing == 1.0  # its shortcuts were spaced by that δ
+
+
 def test_precheck_counts_completed_jobs_in_one_line(finished, tmp_path, capsys):
     import shutil
 

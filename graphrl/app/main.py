@@ -420,7 +420,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("shortcut_region", "segment")
         cfg.agent.setdefault("shortcut_detours", False)
         cfg.agent.setdefault("new_states_only", False)
-        cfg.agent.setdefault("shortcut_spacing", None)
+        cfg.agent.setdefault("shortcut_spacing", 1.0)
         # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093
         once = cfg.agent.pop("goal_bias_once", False)
         cfg.agent.setdefault("goal_bias_repeat", "once" if once else "every_step")
@@ -428,6 +428,9 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind
             cfg.task.setdefault("oracle_grids", grids)
+    if cfg.task.get("kind") in ("puddle", "arm3") and "delta" in cfg.controller:
+        # runs from before the task chose its controller's δ: the δ they ran with
+        cfg.task.setdefault("controller_delta", cfg.controller.delta)
     if cfg.task.get("kind") == "arm3":
         # arm runs from before the oracle's corridor grids: none
         cfg.task.setdefault("oracle_corridor", [])

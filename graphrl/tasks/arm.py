@@ -69,6 +69,7 @@ class ArmTaskParams:
     # coarse to fine, and the box's padding around the path (graphrl/oracle/study.py)
     oracle_corridor: list[float]
     oracle_corridor_pad: float
+    controller_delta: float     # the local controller's δ on this task (rad)
     kind: str = "arm3"
 
     def __post_init__(self) -> None:
@@ -86,7 +87,8 @@ class ArmTaskParams:
                                                                   strict=True)):
             raise ConfigError("", f"support={self.support} must exceed "
                                   f"neutral={self.neutral} > 0 on both axes")
-        positive(self, "body_mass", "v_max", "max_episode_time", "oracle_corridor_pad")
+        positive(self, "body_mass", "v_max", "max_episode_time", "oracle_corridor_pad",
+                 "controller_delta")
         spacings = self.oracle_corridor
         if any(not h > 0 for h in spacings) or any(
                 b >= a for a, b in zip(spacings, spacings[1:], strict=False)):

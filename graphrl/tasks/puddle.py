@@ -39,13 +39,14 @@ class PuddleTaskParams:
     v_max: float
     max_episode_time: float
     oracle_grids: list[int]   # the oracle's grid points on the longest side, coarse to fine
+    controller_delta: float   # the local controller's δ on this task (controller.delta)
     kind: str = "puddle"
 
     def __post_init__(self) -> None:
         vector(self, "start", 2)
         positive(self, "penalty", allow_zero=True)
         one_of(self, "combine", ("max", "sum"))
-        positive(self, "v_max", "max_episode_time")
+        positive(self, "v_max", "max_episode_time", "controller_delta")
 
 
 @dataclass(frozen=True)

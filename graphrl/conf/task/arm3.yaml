@@ -40,3 +40,6 @@ oracle_grids: [161, 241, 321]
 # extrapolates them (README, arm3: both oracle methods)
 oracle_corridor: [0.01, 0.007071, 0.005]
 oracle_corridor_pad: 0.2
+# The local controller's δ (controller/straight.yaml), in radians: about 0.6 degrees per
+# joint.
+controller_delta: 0.01

@@ -21,3 +21,7 @@ v_max: 1.0
 # through the maze without one lost episode eating much of the budget.
 oracle_grids: [501, 1001, 2001]   # the oracle's grids: the finest two agree to 0.1 % (README)
 max_episode_time: 30.0
+# The local controller's δ (controller/straight.yaml), as on `puddle`: 0.5 % of the box.
+# Against 0.01 (10 seeds, 900 s): median final gap 0.93 -> 0.95 %, better on 5 seeds and
+# worse on 1 (README, "A finer δ").
+controller_delta: 0.005
