@@ -71,8 +71,9 @@ def build_run_task(cfg: DictConfig, label: str | None = None) -> Task:
                       label or _choice("task", str(getattr(params, "kind", "task"))))
 
 
-# task keys that do not change the optimum (the grids are part of the cache key anyway)
-_NOT_IN_SPEC = ("kind", "oracle_grids")
+# task keys that do not change the optimum (the grids are part of the cache key anyway;
+# the optimum is the world's, not the controller's δ)
+_NOT_IN_SPEC = ("kind", "oracle_grids", "controller_delta")
 
 
 def task_spec(cfg: DictConfig) -> dict:
