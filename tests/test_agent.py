@@ -454,9 +454,9 @@ def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg,
                           "agent.shortcut_new_states=true", "agent.shortcut_detours=false",
                           "agent.shortcut_region=segment",
                           episodes=3)
-    # agent.shortcut_spacing (graph.yaml: 2) is in units of the controller's δ
+    # agent.shortcut_spacing (graph.yaml: 0.01), above the puddle worlds' δ = 0.005
     spacing = agent.shortcuts.spacing
-    assert spacing == pytest.approx(2 * puddle_task.prior.controller.delta)
+    assert spacing == 0.01 > puddle_task.prior.controller.delta
     path, found = agent.planners.best_path(), 0
     for x in path[:-1]:
         pts = agent.shortcuts.candidates(int(x))

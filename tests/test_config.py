@@ -148,6 +148,7 @@ def test_a_task_built_outside_hydra_is_named_by_its_kind(compose_cfg):
     (("task.controller_delta=0.002",), 0.002),         # a task's δ set on the command line
     (("controller.delta=0.02",), 0.02),                # ... and the controller's own key wins
     (("controller=feedback",), 0.005),                 # the feedback preset reads it too
+    (("variant=noise",), 0.01),                        # under noise 0.01 (variant/noise.yaml)
 ])
 def test_the_controller_delta_is_the_tasks_unless_set(compose_cfg, overrides, delta):
     from graphrl.app.main import build_run_task

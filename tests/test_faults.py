@@ -189,7 +189,7 @@ def test_a_run_from_before_the_task_chose_its_delta_keeps_the_delta_it_ran_with(
                             "task": {"kind": "puddle"}, "train": {}})
     new = _upgrade(old)
     assert new.task.controller_delta == 0.01 and new.controller.delta == 0.01
-    assert new.agent.shortcut_spacing == 1.0  # its shortcuts were spaced by that δ
+    assert new.agent.shortcut_spacing is None  # its shortcuts were spaced by that δ
 
 
 def test_precheck_counts_completed_jobs_in_one_line(finished, tmp_path, capsys):

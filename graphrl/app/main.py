@@ -421,7 +421,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("shortcut_region", "segment")
         cfg.agent.setdefault("shortcut_detours", False)
         cfg.agent.setdefault("new_states_only", False)
-        cfg.agent.setdefault("shortcut_spacing", 1.0)
+        cfg.agent.setdefault("shortcut_spacing", None)
         # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093
         once = cfg.agent.pop("goal_bias_once", False)
         cfg.agent.setdefault("goal_bias_repeat", "once" if once else "every_step")

@@ -29,7 +29,7 @@ class GraphAgentParams:
     shortcut_new_states: bool  # ... and each is farther than δ from every node (a new state)
     shortcut_region: str      # ... drawn on the segment to the chord, or in the triangle
     shortcut_detours: bool    # ... and a detour beside a path edge that cost more than r̂
-    shortcut_spacing: float   # ... each farther than this many δ from the path's nodes
+    shortcut_spacing: float | None  # ... each farther than this from the path's nodes (None: δ)
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked
@@ -50,8 +50,8 @@ class GraphAgentParams:
         at_least(self, "gp_neighbours", 1)
         in_range(self, "epsilon", 0.0, 1.0)
         positive(self, "dead_end_radius", allow_zero=True)
-        # below 1 a candidate could lie within δ of a node: line 20 makes it that node
-        at_least(self, "shortcut_spacing", 1.0)
+        if self.shortcut_spacing is not None:
+            positive(self, "shortcut_spacing")
         in_range(self, "dead_end_angle", 0.0, 90.0, hi_open=True)
         at_least(self, "shortcut_candidates", 0)
         at_least(self, "shortcut_span", 2)

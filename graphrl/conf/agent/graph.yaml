@@ -125,10 +125,10 @@ shortcut_region: segment_or_triangle_sides
 # it changes little (`puddle` 0.63 %), with the triangle's sides it gives the numbers above.
 shortcut_detours: true
 # How far a shortcut candidate must lie from the path's nodes (and, with
-# shortcut_new_states, from every node), in units of the controller's δ. 2: 0.01 in the
-# puddle worlds (δ = 0.005), the spacing of the runs before δ was halved. At 1 (0.005)
-# `puddle`'s median final gap fell to 0.30 %, but the maze rose to 4.36 %: the finer
-# shortcut nodes kept exploration edges open to the end of the run (seed 0: 37 episodes of
-# mostly 30 s against 126, 70 % of the late exploration-edge steps ending in a puddle;
-# benchmarks/exploration_time.py). README, "A finer δ".
-shortcut_spacing: 2.0
+# shortcut_new_states, from every node); never less than the controller's δ, null: δ.
+# 0.01, the spacing of the runs before the puddle worlds' δ was halved to 0.005. At δ
+# (0.005) `puddle`'s median final gap fell to 0.30 %, but the maze rose to 4.36 %: the
+# finer shortcut nodes kept exploration edges open to the end of the run (seed 0: 37
+# episodes of mostly 30 s against 126, 70 % of the late exploration-edge steps ending in a
+# puddle; benchmarks/exploration_time.py). README, "A finer δ".
+shortcut_spacing: 0.01

@@ -34,6 +34,4 @@ shortcut_detours: false
 # and the blocked cones' fallback fix of 2026-12-20, the median gap 2.92 -> 7.64 %
 # (without the fix 6.31 -> 5.70 %; README, Figure 5)
 goal_bias_repeat: every_step
-# shortcut_spacing 1 (δ = 0.01 rad, as measured for Fig. 5): `graph`'s 2 is for the puddle
-# worlds' finer δ
-shortcut_spacing: 1.0
+# shortcut_spacing stays `graph`'s 0.01: on the arm that is δ (0.01 rad), as measured

@@ -80,7 +80,7 @@ class ShortcutCandidates:
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
                  planners: GraphPlanners, n: int, span: int, new_states: bool = False,
                  region: str = "segment", detours: bool = False,
-                 spacing: float = 1.0) -> None:
+                 spacing: float | None = None) -> None:
         if region not in REGIONS:
             raise ValueError(f"shortcut region {region!r}: allowed are {', '.join(REGIONS)}")
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
@@ -89,8 +89,10 @@ class ShortcutCandidates:
         self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.new_states = new_states  # only candidates farther than δ from every node
         self.detours = detours  # also a detour beside x's path edge where it cost more than r̂
-        # a candidate this near a or m (or, with new_states, any node) is not a new state
-        self.spacing = spacing * prior.controller.delta
+        # a candidate this near a or m (or, with new_states, any node) is not a new state;
+        # never less than δ, within which an arrival is that node (line 20)
+        delta = prior.controller.delta
+        self.spacing = delta if spacing is None else max(spacing, delta)
         self.proposed = 0   # candidates proposed so far
 
     def candidates(self, x: int) -> np.ndarray:
