@@ -103,6 +103,12 @@ class EdgeArrays:
         s, d = self.node_int[start, node], self.node_int[start + 1, node]
         return self._pool(pool)[0][EID, s: s + d]
 
+    def out_list(self, node: int) -> tuple[np.ndarray, np.ndarray]:
+        """Node's out-list as views: the successors and the edges' costs, in list order."""
+        s = self.node_int[OUT_START, node]
+        d = self.node_int[OUT_DEG, node]
+        return self.out_int[NBR, s: s + d], self.out_cost[s: s + d]
+
     def out_visited(self, edges: np.ndarray) -> np.ndarray:
         """Whether each (live) edge is visited, read from its out-pool slot."""
         return (self.out_int[FLAGS, self.edge_int[_E_OUT, edges]] & VISITED) != 0

@@ -83,13 +83,19 @@ class GraphAgent:
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)
         self.episode = 0
+        self._sched_cache: dict[tuple[int, int], float] = {}
         self.training_time = 0.0
         self.insertion.add_node(prior.start)  # line 1: V = {x^S}
         self.planners.C.set_exit(0, 0.0)      # c(x^S, x^S) = 0
 
     # schedules ----------------------------------------------------------------------------
     def _sched(self, s: Schedule) -> float:
-        return s(self.episode)
+        # a schedule's value is fixed within an episode, and read several times a step
+        key = (id(s), self.episode)
+        value = self._sched_cache.get(key)
+        if value is None:
+            value = self._sched_cache[key] = s(self.episode)
+        return value
 
     # Algorithm 1 ----------------------------------------------------------------------------
     def train_episode(self, env: EnvironmentInterface, max_episode_time: float,
@@ -118,6 +124,7 @@ class GraphAgent:
             state = tr.state
             tally.add(tr)
         self.episode += 1
+        self._sched_cache.clear()
         self.training_time += tally.duration
         return tally.stats(self.prior.in_goal(state))
 

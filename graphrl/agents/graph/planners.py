@@ -40,6 +40,9 @@ class GraphPlanners:
         self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration, lazy=True)
         self.C = PrioritizedSweeping(arrays, reverse=True, visited_only=True)
         self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
+        # best_path's last answer and what it depended on: C's g (which only a backup can
+        # change) and the node set (a new goal node); asked several times a step
+        self._path_last: tuple[tuple[int, int], np.ndarray] | None = None
 
     # changes ---------------------------------------------------------------------------
     def add_node(self, node: int) -> None:
@@ -133,6 +136,15 @@ class GraphPlanners:
         Read backwards from the goal node with the best c(x^S, ·); cached while the path
         costs along it are unchanged, which is all a backtrack depends on.
         """
+        g = self.graph
+        key = (self.C.n_backups, g.n_nodes)
+        if self._path_last is not None and self._path_last[0] == key:
+            return self._path_last[1]
+        path = self._best_path()
+        self._path_last = (key, path)
+        return path
+
+    def _best_path(self) -> np.ndarray:
         g = self.graph
         c = self.C.costs()
         goals = np.flatnonzero(g.arrays.goal[: g.n_nodes])

@@ -44,12 +44,9 @@ class Options:
 def _edge_options(x: int, graph: StateGraph,
                   value_at: Callable[[np.ndarray], np.ndarray]) -> Options:
     """x's real out-edges, each valued r(e) + value_at(its end), in the order of x's
-    out-list."""
-    succ = graph.succ[x]
-    ends = np.fromiter(succ.keys(), dtype=np.int64, count=len(succ))
-    reward = np.fromiter((graph.reward[e] for e in succ.values()), dtype=float,
-                         count=len(succ))
-    return Options(reward + value_at(ends), ends, np.full(len(ends), -1, dtype=np.int64))
+    out-list (the arrays' copy of it: cost = -reward exactly, so -cost is the reward)."""
+    ends, cost = graph.arrays.out_list(x)
+    return Options(-cost + value_at(ends), ends.copy(), np.full(len(ends), -1, dtype=np.int64))
 
 
 def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
