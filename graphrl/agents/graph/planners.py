@@ -59,7 +59,7 @@ class GraphPlanners:
 
     def set_exits(self, queue: ExplorationQueue) -> None:
         """Re-set the exits of V and V^exp at the nodes whose items in Q changed."""
-        is_node = queue.kind == NODE
+        is_node = queue.kind[: queue.n] == NODE  # read at item ids only, all below n
         for p in queue.take_changed():
             goal = 0.0 if self.graph.in_goal[p] else None
             best_node, best_exp = queue.best_exits(p, (is_node, queue.in_targets))

@@ -58,10 +58,10 @@ class ExplorationQueue:
         inactive item is never read again, so nothing the agent computes changes.
         """
         n = self.n
-        live = np.flatnonzero(self.active[:n])
-        m = len(live)
+        m = int(np.count_nonzero(self.active[:n]))  # asked every step: no index array
         if n - m < max(m, COMPACT_MIN):
             return
+        live = np.flatnonzero(self.active[:n])
         for name in ("kind", "parent", "edge", "sigma", "exit_value", "active", "in_targets"):
             a = getattr(self, name)
             a[:m] = a[live]
