@@ -17,7 +17,7 @@ from graphrl.agents import make_agent
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph import sampling
 from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
-from graphrl.agents.graph.additions.goal_bias import GoalBias
+from graphrl.agents.graph.additions.goal_bias import GOAL_DOORSTEP_MARGIN, GoalBias
 from graphrl.agents.graph.additions.goal_nodes import GoalVariance
 from graphrl.agents.graph.additions.rescore import TargetRescoring
 from graphrl.agents.graph.additions.shortcuts import (
@@ -303,6 +303,26 @@ def test_goal_bias_repeats_its_proposal_as_its_setting_says(puddle_task, repeat)
     after = bias.candidates(here, 0.2, node=3)
     assert (after is None) == (repeat != "every_step")
     assert bias.candidates(here, 0.2, node=4) is not None  # other nodes still propose
+
+
+def test_goal_bias_proposes_what_a_fresh_query_gives(puddle_task):
+    """The goal bias keeps each state's distance and proposal: they are what the goal
+    region answers for that state, asked anew (and a caller's change to one is not kept)."""
+    prior = puddle_task.prior
+    bias = GoalBias(prior)
+    rng = np.random.default_rng(0)
+    states = np.vstack([rng.uniform(0.6, 1.0, size=(30, 2)), [[0.949, 0.949]]])
+    for here in np.vstack([states, states]):  # each state twice: the second from the memo
+        got = bias.candidates(here, 0.2)
+        if float(prior.goal.distance(here)) > 0.2 * prior.v_max:
+            assert got is None
+            continue
+        near = prior.goal.nearest_point(here)
+        delta = prior.controller.delta
+        if float(prior.distance(near, here)) <= delta:
+            near = prior.goal.nearest_point(here, margin=GOAL_DOORSTEP_MARGIN * delta)
+        assert np.array_equal(got[0], near)
+        got[0] += 1.0
 
 
 def trained_agent(compose_cfg, puddle_task, *overrides, episodes=6, seed=0):

@@ -50,3 +50,42 @@ def test_edge_ends_read_as_arrays_are_the_lists() -> None:
         ref = np.array(list(ends), dtype=np.int64)
         for arr in (np.asarray(ends), np.asarray(ends, dtype=np.int64), np.array(ends)):
             assert arr.dtype == ref.dtype and np.array_equal(arr, ref)
+
+
+def test_the_blocked_additions_find_the_neighbours_the_kdtree_finds() -> None:
+    """BlockedCones and DeadEndVariance scan their recorded moves in compiled code; their
+    answers are those of the kd-tree queries they replaced, ties and spheres included."""
+    from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
+    from graphrl.agents.graph.exploration import local_gp
+
+    rng = np.random.default_rng(2)
+    for trial in range(200):
+        d = int(rng.choice([2, 3]))
+        n = int(rng.integers(1, 300))
+        origins = rng.uniform(0, 1, size=(n, d))
+        targets = origins + rng.normal(0, 0.05, size=(n, d))
+        if trial % 4 == 0:  # a grid: points on the query sphere and tied distances
+            origins = np.round(origins * 8) / 8
+            targets = np.round(targets * 8) / 8
+        cones = BlockedCones(StateGraph(d), None, None, radius=0.125, angle_deg=45.0)
+        dead = DeadEndVariance(d, beta=0.1, gp_neighbours=10, gp_noise=0.001)
+        for o, t in zip(origins, targets, strict=True):
+            if np.any(o != t):
+                cones.blocked(o, t)
+            dead.blocked(o, t)
+        query = np.round(rng.uniform(0, 1, d) * 8) / 8 if trial % 4 == 0 else rng.uniform(0, 1, d)
+        moves = rng.uniform(-0.1, 1.1, size=(int(rng.integers(1, 20)), d))
+        if len(cones.blocked_from):
+            near = sorted(cKDTree(cones.blocked_from).query_ball_point(query, 0.125))
+            assert cones._near(query).tolist() == near
+            step = moves - query
+            unit = step / np.maximum(np.linalg.norm(step, axis=1, keepdims=True), 1e-12)
+            expect = (np.max(unit @ cones.blocked_dir[near].T, axis=1) > np.cos(np.radians(45))
+                      if near else np.zeros(len(moves), dtype=bool))
+            assert np.array_equal(cones.in_cone(query, moves), expect)
+        k = min(10, len(dead.dead_ends))
+        _, idx = cKDTree(dead.dead_ends).query(moves, k=k)
+        train = dead.dead_ends[np.asarray(idx).reshape(len(moves), k)]
+        zeros = np.zeros(train.shape[:2])
+        expect = local_gp(moves, train, zeros, np.zeros(len(moves)), zeros, 0.1, 0.001).var
+        assert np.array_equal(dead.variance(moves), expect)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from graphrl.agents.common import neighbours
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.exploration import local_gp
 from graphrl.agents.graph.planners import GraphPlanners
@@ -51,15 +52,26 @@ class BlockedCones:
         blocked = np.zeros(len(targets), dtype=bool)
         if not len(self.blocked_from) or not len(targets):
             return blocked
-        if self._tree is None or self._tree.n != len(self.blocked_from):
-            self._tree = cKDTree(self.blocked_from)
-        near = self._tree.query_ball_point(origin, self.radius)
-        if not near:
+        near = self._near(origin)
+        if not len(near):
             return blocked
         step = targets - origin
         length = axis_norms(step, axis=1, keepdims=True)
         cos = (step / np.maximum(length, MIN_STEP_LENGTH)) @ self.blocked_dir[near].T
         return np.max(cos, axis=1) > np.cos(np.radians(self.angle_deg))
+
+    def _near(self, origin: np.ndarray) -> np.ndarray:
+        """The blocked moves that started within the radius of `origin`, by a compiled scan
+        (a new one is recorded between most queries, and each would rebuild a kd-tree);
+        the kd-tree decides only where a point lies on the sphere within rounding."""
+        near, ambiguous = neighbours.within(self.blocked_from, np.asarray(origin, dtype=float),
+                                            float(self.radius))
+        if ambiguous:
+            if self._tree is None or self._tree.n != len(self.blocked_from):
+                self._tree = cKDTree(self.blocked_from)
+            return np.asarray(sorted(self._tree.query_ball_point(origin, self.radius)),
+                              dtype=np.int64)
+        return near
 
     def prune(self, x: int) -> None:
         """Drop the untried moves from x into a direction seen blocked at once nearby:
@@ -110,10 +122,14 @@ class DeadEndVariance:
 
     def variance(self, points: np.ndarray) -> np.ndarray:
         """GP variance at each point given the nearest dead ends (a variance-only local GP)."""
-        if self._tree is None or self._tree.n != len(self.dead_ends):
-            self._tree = cKDTree(self.dead_ends)
         k = min(self.gp_neighbours, len(self.dead_ends))
-        _, idx = self._tree.query(points, k=k)
+        points = np.asarray(points, dtype=float)
+        # a compiled scan, as for the cones; the kd-tree only where a near-tie could decide
+        idx, ambiguous = neighbours.k_nearest(self.dead_ends, points, k)
+        if ambiguous:
+            if self._tree is None or self._tree.n != len(self.dead_ends):
+                self._tree = cKDTree(self.dead_ends)
+            _, idx = self._tree.query(points, k=k)
         train = self.dead_ends[np.asarray(idx).reshape(len(points), k)]
         zeros = np.zeros(train.shape[:2])
         return local_gp(points, train, zeros, np.zeros(len(points)), zeros, self.beta,

@@ -27,6 +27,8 @@ class GoalBias:
         self.repeat = repeat
         self.proposed = 0  # candidates proposed so far
         self._done: set[int] = set()  # nodes that propose no more
+        self._goal_distance: dict[bytes, float] = {}      # see _distance
+        self._goal_state: dict[bytes, np.ndarray] = {}    # see _nearest_goal_state
 
     def candidates(self, here: np.ndarray, t_max: float,
                    node: int | None = None) -> np.ndarray | None:
@@ -40,19 +42,36 @@ class GoalBias:
         a node proposes it the first time only; `until_missed`: until a move from the node
         to a goal state missed it (`missed`).
         """
-        prior, delta = self.prior, self.prior.controller.delta
-        reach = t_max * prior.v_max
+        reach = t_max * self.prior.v_max
         if node in self._done:
             return None
-        if float(prior.goal.distance(here)) > reach:
+        key = np.asarray(here, dtype=float).tobytes()
+        if self._distance(here, key) > reach:
             return None
-        near = prior.goal.nearest_point(here)
-        if float(prior.distance(near, here)) <= delta:
-            near = prior.goal.nearest_point(here, margin=GOAL_DOORSTEP_MARGIN * delta)
+        near = self._nearest_goal_state(here, key)
         self.proposed += 1
         if self.repeat == "once" and node is not None:
             self._done.add(node)
         return near[None]
+
+    # Both are functions of `here` alone, kept per state: the agent proposes from the same
+    # nodes step after step, and on the arm each answer is a nearest-neighbour query of the
+    # goal's boundary sample.
+    def _distance(self, here: np.ndarray, key: bytes) -> float:
+        d = self._goal_distance.get(key)
+        if d is None:
+            d = self._goal_distance[key] = float(self.prior.goal.distance(here))
+        return d
+
+    def _nearest_goal_state(self, here: np.ndarray, key: bytes) -> np.ndarray:
+        near = self._goal_state.get(key)
+        if near is None:
+            prior, delta = self.prior, self.prior.controller.delta
+            near = prior.goal.nearest_point(here)
+            if float(prior.distance(near, here)) <= delta:
+                near = prior.goal.nearest_point(here, margin=GOAL_DOORSTEP_MARGIN * delta)
+            self._goal_state[key] = near
+        return near.copy()
 
     def missed(self, node: int, target: np.ndarray, reached: np.ndarray) -> None:
         """A move from `node` to `target` ended at `reached`: if it was a move to a goal
