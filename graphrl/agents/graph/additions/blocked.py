@@ -122,14 +122,12 @@ class DeadEndVariance:
 
     def variance(self, points: np.ndarray) -> np.ndarray:
         """GP variance at each point given the nearest dead ends (a variance-only local GP)."""
+        if self._tree is None or self._tree.n != len(self.dead_ends):
+            self._tree = cKDTree(self.dead_ends)
         k = min(self.gp_neighbours, len(self.dead_ends))
-        points = np.asarray(points, dtype=float)
-        # a compiled scan, as for the cones; the kd-tree only where a near-tie could decide
-        idx, ambiguous = neighbours.k_nearest(self.dead_ends, points, k)
-        if ambiguous:
-            if self._tree is None or self._tree.n != len(self.dead_ends):
-                self._tree = cKDTree(self.dead_ends)
-            _, idx = self._tree.query(points, k=k)
+        # the kd-tree, not a compiled scan: a move blocked again repeats its dead end, and
+        # the order of those exact ties (the tree's) orders the GP's training points
+        _, idx = self._tree.query(points, k=k)
         train = self.dead_ends[np.asarray(idx).reshape(len(points), k)]
         zeros = np.zeros(train.shape[:2])
         return local_gp(points, train, zeros, np.zeros(len(points)), zeros, self.beta,
