@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import heapq
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -141,6 +142,132 @@ def test_ps_backups_limited_to_k_per_step():
     agent.sweep(2)  # the experienced cell goes first, then the queue continues next time
     agent.sweep(2)
     assert agent.n_backups == 3
+
+
+class _ReferencePS:
+    """The pure-Python sweep the compiled one replaced (heapq of (-p, cell) tuples, the
+    extra predecessors as sets), on its own copy of the model, values and queue."""
+
+    def __init__(self, agent: PrioritizedSweepingAgent) -> None:
+        m = agent.model
+        self.grid, self.fixed, self.k, self.theta = agent.grid, agent.fixed, agent.p.k_backups, \
+            agent.p.theta
+        self.valid, self.next, self.reward = m.valid, m.next.copy(), m.reward.copy()
+        self.n = m.n.copy()
+        self.extra: dict[int, set[int]] = {}
+        self.V = agent.V.copy()
+        self.prio = np.zeros(len(self.V))
+        self.heap: list[tuple[float, int]] = []
+        self.n_backups = 0
+
+    def observe(self, c, a, nxt, reward):
+        old = int(self.next[c, a])
+        if old != nxt or self.n[c, a] == 0:
+            self.n[c, a], self.reward[c, a] = 0, 0.0
+            code = c * self.grid.n_actions + a
+            self.extra.get(old, set()).discard(code)
+            self.next[c, a] = nxt
+            if nxt != self.grid.neighbour[c, a]:
+                self.extra.setdefault(nxt, set()).add(code)
+        self.n[c, a] += 1
+        self.reward[c, a] += (reward - self.reward[c, a]) / self.n[c, a]
+
+    def predecessors(self, s):
+        g = self.grid
+        cand = g.neighbour[s, g.opposite]
+        ok = cand >= 0
+        ok[ok] = self.next[cand[ok], np.arange(g.n_actions)[ok]] == s
+        preds = cand[ok]
+        if self.extra.get(s):
+            preds = np.concatenate([preds, np.fromiter(self.extra[s], np.int64)
+                                    // g.n_actions])
+        return preds
+
+    def push(self, c, p):
+        if p > self.prio[c]:
+            self.prio[c] = p
+            heapq.heappush(self.heap, (-p, c))
+
+    def pop(self):
+        while self.heap:
+            p, c = heapq.heappop(self.heap)
+            if -p == self.prio[c]:
+                self.prio[c] = 0.0
+                return c
+        return None
+
+    def backup(self, s):
+        self.n_backups += 1
+        q = self.reward[s] + self.V[np.where(self.valid[s], self.next[s], 0)]
+        new = float(np.max(np.where(self.valid[s], q, -np.inf)))
+        old = float(self.V[s])
+        self.V[s] = new
+        return 0.0 if new == old else abs(new - old)
+
+    def sweep(self, c):
+        if not self.fixed[c]:
+            self.push(c, np.inf)
+        for _ in range(self.k):
+            s = self.pop()
+            if s is None:
+                break
+            change = self.backup(s)
+            if change > self.theta:
+                for pcell in self.predecessors(s):
+                    if not self.fixed[pcell]:
+                        self.push(int(pcell), change)
+
+
+@pytest.mark.parametrize("k_backups, theta, seed", [(3, 0.0, 0), (3, 0.0, 1), (40, 0.05, 2),
+                                                    (1, 0.0, 3)])
+def test_ps_compiled_sweep_matches_the_python_sweep(k_backups, theta, seed):
+    """Random observations on a 6 x 6 grid (blocked steps, jumps, the goal; rewards from a
+    few dyadic values, so priorities tie): the same V bit for bit, the same backups, the
+    same live queue and stale entries, and the same order of pops afterwards."""
+    goal = Box(lo=np.array([0.8, 0.8]), hi=np.ones(2))
+    prior = Prior(lo=np.zeros(2), hi=np.ones(2), start=np.array([0.1, 0.1]), goal=goal,
+                  v_max=1.0, controller=StraightLineController(v_max=1.0),
+                  optimistic_value=lambda x: -goal.distance(x))
+    agent = PrioritizedSweepingAgent(prior, ps_params(cells_per_axis=6, k_backups=k_backups,
+                                                      theta=theta), np.random.default_rng(0))
+    ref = _ReferencePS(agent)
+    m, g, rng = agent.model, agent.grid, np.random.default_rng(seed)
+    longest = 0
+    for _ in range(400):
+        c = int(rng.integers(g.n_cells))
+        a = int(rng.choice(np.flatnonzero(m.valid[c])))
+        nxt = [int(g.neighbour[c, a]), c, int(rng.integers(g.n_cells)), m.terminal][
+            rng.choice(4, p=[0.5, 0.2, 0.2, 0.1])]
+        reward = -float(rng.choice([0.25, 0.5, 1.0]))
+        m.observe(c, a, nxt, reward, 0.25)
+        ref.observe(c, a, nxt, reward)
+        agent.sweep(c)
+        ref.sweep(c)
+        np.testing.assert_array_equal(agent.V, ref.V)
+        assert agent.n_backups == ref.n_backups
+        np.testing.assert_array_equal(agent.queue.prio, ref.prio)
+        assert sorted(agent.queue.heap) == sorted(ref.heap)
+        longest = max(longest, len(ref.heap))
+    assert longest > len(ref.prio)  # the heap arrays had to grow
+    np.testing.assert_array_equal(m.next, ref.next)
+    assert any(ref.extra.values())
+    # the table lists the tried entries in np.nonzero's order, from its own record of them
+    cell, act = np.nonzero(ref.n)
+    table = m.table()
+    assert table["cell"].to_pylist() == cell.tolist()
+    assert table["action"].to_pylist() == act.tolist()
+    assert table["n"].to_pylist() == ref.n[cell, act].tolist()
+    assert m.n_tried == len(cell)
+    for s in range(g.n_cells + 1):
+        assert set(m.extra_codes(s)) == ref.extra.get(s, set())
+        if s < g.n_cells:
+            assert sorted(m.predecessors(s).tolist()) == sorted(ref.predecessors(s).tolist())
+    popped, expected = [], []
+    while (c := agent.queue.pop()) is not None:
+        popped.append(c)
+    while (c := ref.pop()) is not None:
+        expected.append(c)
+    assert popped == expected
 
 
 def test_ps_greedy_policy_uses_tried_actions_only_and_reloads(compose_cfg):

@@ -20,13 +20,14 @@ goal" as soon as such a step has been seen.
 
 from __future__ import annotations
 
-import heapq
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 import pyarrow as pa
 
 from graphrl import arrow
+from graphrl.agents.baselines import ps_kernels
 from graphrl.agents.baselines.ps_model import GOAL_CELL, GridModel
 from graphrl.agents.common.arrival import ArrivalTracker
 from graphrl.agents.common.grid import UniformGrid
@@ -56,24 +57,32 @@ class PSParams:
 
 
 class _Queue:
-    """Max-priority queue over cells, one live entry per cell (lazy deletion)."""
+    """Max-priority queue over cells, one live entry per cell (lazy deletion).
+
+    A heapq of (-priority, cell) tuples kept as two arrays, `key` and `cell` (the first
+    `size` entries), so the compiled sweep (ps_kernels) can push and pop in place; the
+    arrays double when full, and the sweep hands back the grown ones.
+    """
 
     def __init__(self, n: int) -> None:
         self.prio = np.zeros(n)
-        self.heap: list[tuple[float, int]] = []
+        self.key = np.zeros(max(n, 1))
+        self.cell = np.zeros(max(n, 1), dtype=np.int64)
+        self.size = 0
+
+    @property
+    def heap(self) -> list[tuple[float, int]]:
+        """The (-priority, cell) entries in heap order, stale ones included."""
+        n = self.size
+        return list(zip(self.key[:n].tolist(), self.cell[:n].tolist(), strict=True))
 
     def push(self, c: int, p: float) -> None:
-        if p > self.prio[c]:
-            self.prio[c] = p
-            heapq.heappush(self.heap, (-p, c))
+        self.key, self.cell, self.size = ps_kernels.push(self.prio, self.key, self.cell,
+                                                         self.size, c, float(p))
 
     def pop(self) -> int | None:
-        while self.heap:
-            p, c = heapq.heappop(self.heap)
-            if -p == self.prio[c]:
-                self.prio[c] = 0.0
-                return c
-        return None
+        c, self.size = ps_kernels.pop(self.prio, self.key, self.cell, self.size)
+        return None if c < 0 else int(c)
 
     def __len__(self) -> int:
         return int(np.count_nonzero(self.prio))
@@ -107,24 +116,19 @@ class PrioritizedSweepingAgent:
     def backup(self, s: int) -> float:
         """V(s) <- max_a Q(s, a); returns |ΔV|."""
         self.n_backups += 1
-        new = float(np.max(self.q_values(s)))
-        old = float(self.V[s])
-        self.V[s] = new
-        return 0.0 if new == old else abs(new - old)
+        m = self.model
+        return float(ps_kernels.backup(s, self.V, m.next, m.reward, m.valid))
 
     def sweep(self, c: int) -> None:
-        """Back up the cell just experienced first, then up to k - 1 queued cells."""
-        if not self.fixed[c]:
-            self.queue.push(c, np.inf)
-        for _ in range(self.p.k_backups):
-            s = self.queue.pop()
-            if s is None:
-                break
-            change = self.backup(s)
-            if change > self.p.theta:
-                for pcell in self.model.predecessors(s):
-                    if not self.fixed[pcell]:
-                        self.queue.push(int(pcell), change)
+        """Back up the cell just experienced first, then up to k - 1 queued cells; a backup
+        that changes V(s) by more than theta queues the predecessors of s with that change.
+        Compiled (ps_kernels.sweep): the loop was most of a fine grid's run time."""
+        q, m, g = self.queue, self.model, self.grid
+        q.key, q.cell, q.size, done = ps_kernels.sweep(
+            c, self.p.k_backups, float(self.p.theta), self.V, self.fixed, m.next, m.reward,
+            m.valid, g.neighbour, g.opposite, m.extra_head, m.extra_link, q.prio, q.key,
+            q.cell, q.size)
+        self.n_backups += int(done)
 
     def choose(self, c: int) -> int:
         """Greedy on the model (random among exact ties), ε-random otherwise."""
@@ -240,5 +244,18 @@ def cell_tracker(grid: UniformGrid, delta: float) -> ArrivalTracker:
 def policy_from_tables(tables: dict[str, pa.Table], prior: Prior,
                        params: PSParams) -> PSGreedyPolicy:
     """Rebuild the greedy policy from the saved model (the grid follows from the prior)."""
-    grid = UniformGrid(prior.lo, prior.hi, params.cells_per_axis)
+    lo, hi = (np.asarray(b, dtype=float) for b in (prior.lo, prior.hi))
+    grid = _shared_grid(lo.tobytes(), hi.tobytes(), int(params.cells_per_axis))
     return PSGreedyPolicy(grid, tables["ps_model"], prior)
+
+
+@functools.lru_cache(maxsize=4)
+def _shared_grid(lo: bytes, hi: bytes, cells_per_axis: int) -> UniformGrid:
+    # every evaluation builds a policy, and a fine grid takes tens of ms to build; the grid
+    # is a function of the box's exact bits and the cell count only, and read-only here so
+    # no policy can change it under another
+    grid = UniformGrid(np.frombuffer(lo), np.frombuffer(hi), cells_per_axis)
+    for value in vars(grid).values():
+        if isinstance(value, np.ndarray):
+            value.setflags(write=False)
+    return grid
