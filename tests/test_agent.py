@@ -469,6 +469,22 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
     assert found
 
 
+@pytest.mark.parametrize("final", ["${controller.delta}", "0.02", "null"])
+def test_shortcuts_refine_to_their_final_spacing_once_the_schedules_end(
+        compose_cfg, puddle_task, final):
+    """agent.shortcut_final_spacing takes over from the first episode at which every
+    schedule is at its end (never below δ; null: shortcut_spacing throughout)."""
+    ends = [f"agent.schedule.{s}.episodes=3" for s in
+            ("theta_exp_min", "n_candidates", "t_min", "t_max")]
+    delta = puddle_task.prior.controller.delta
+    expect = {"${controller.delta}": delta, "0.02": 0.02, "null": 0.01}[final]
+    for episodes, spacing in ((3, 0.01), (4, expect)):
+        agent = trained_agent(compose_cfg, puddle_task, *ends,
+                              f"agent.shortcut_final_spacing={final}", episodes=episodes)
+        assert agent.p.schedule.last_episode == 3
+        assert agent.shortcuts.spacing == spacing
+
+
 def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
                           "agent.shortcut_new_states=true", "agent.shortcut_detours=false",

@@ -110,6 +110,7 @@ def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path, seed):
     ("agent.dead_end_radius=-1", "agent.dead_end_radius=-1.0 is out of range"),
     ("agent.path_refinement=0", "agent.path_refinement=0.0 is out of range"),
     ("agent.shortcut_region=circle", "agent.shortcut_region='circle' is not one of"),
+    ("agent.shortcut_final_spacing=0", "agent.shortcut_final_spacing=0.0 is out of range"),
     ("agent.schedule.theta_exp_min.end=2", "agent.schedule.theta_exp_min.end=2.0 is out of range"),
 ])
 def test_bad_override_exits_2_with_one_line(tmp_path, monkeypatch, override, needle):

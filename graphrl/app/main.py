@@ -422,6 +422,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("shortcut_detours", False)
         cfg.agent.setdefault("new_states_only", False)
         cfg.agent.setdefault("shortcut_spacing", None)
+        cfg.agent.setdefault("shortcut_final_spacing", None)
         # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093
         once = cfg.agent.pop("goal_bias_once", False)
         cfg.agent.setdefault("goal_bias_repeat", "once" if once else "every_step")

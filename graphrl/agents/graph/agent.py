@@ -101,6 +101,11 @@ class GraphAgent:
     def train_episode(self, env: EnvironmentInterface, max_episode_time: float,
                       time_left: float) -> EpisodeStats:
         state = env.reset()
+        if (self.shortcuts is not None and self.p.shortcut_final_spacing is not None
+                and self.episode >= self.p.schedule.last_episode):
+            # addition (shortcut_final_spacing): once the schedules have run their course
+            # (the steps and θexp_min at their finest), the shortcuts refine the path finer
+            self.shortcuts.refine(self.p.shortcut_final_spacing)
         x = 0  # line 3: x = x^S
         tally = EpisodeTally()
         # lines 4, 27: until x is terminal (or the episode's time is up)

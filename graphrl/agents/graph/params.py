@@ -30,6 +30,7 @@ class GraphAgentParams:
     shortcut_region: str      # ... drawn on the segment to the chord, or in the triangle
     shortcut_detours: bool    # ... and a detour beside a path edge that cost more than r̂
     shortcut_spacing: float | None  # ... each farther than this from the path's nodes (None: δ)
+    shortcut_final_spacing: float | None  # ... and this once the schedules end (None: as above)
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked
@@ -50,8 +51,9 @@ class GraphAgentParams:
         at_least(self, "gp_neighbours", 1)
         in_range(self, "epsilon", 0.0, 1.0)
         positive(self, "dead_end_radius", allow_zero=True)
-        if self.shortcut_spacing is not None:
-            positive(self, "shortcut_spacing")
+        for key in ("shortcut_spacing", "shortcut_final_spacing"):
+            if getattr(self, key) is not None:
+                positive(self, key)
         in_range(self, "dead_end_angle", 0.0, 90.0, hi_open=True)
         at_least(self, "shortcut_candidates", 0)
         at_least(self, "shortcut_span", 2)

@@ -54,6 +54,12 @@ class ExplorationSchedules:
     t_min: Schedule          # shortest sampled step duration (s)
     t_max: Schedule          # longest sampled step duration (s)
 
+    @property
+    def last_episode(self) -> int:
+        """The episode from which every schedule stays at its end value."""
+        return max(s.episodes for s in (self.theta_sigma, self.theta_exp_min,
+                                         self.n_candidates, self.t_min, self.t_max))
+
     def __post_init__(self) -> None:
         self.theta_sigma.check("theta_sigma", 0.0)
         self.theta_exp_min.check("theta_exp_min", 0.0, 1.0, lo_open=True)

@@ -132,3 +132,10 @@ shortcut_detours: true
 # episodes of mostly 30 s against 126, 70 % of the late exploration-edge steps ending in a
 # puddle; benchmarks/exploration_time.py). README, "A finer δ".
 shortcut_spacing: 0.01
+# ... and once the exploration schedules have ended (from episode 150, the last of
+# agent/schedule's `episodes`; the steps and θexp_min at their finest), the controller's δ.
+# The route is then found and refined; only its nodes' places are left to improve. 10
+# seeds, 900 s: `puddle` 0.49 -> 0.40 % (better on 8 of 10). The maze's 900 s end before
+# episode 150 on every seed (100-125 episodes), so there it changes nothing then. null:
+# shortcut_spacing throughout. README, "Finer shortcuts once the schedules end".
+shortcut_final_spacing: ${controller.delta}

@@ -35,3 +35,4 @@ shortcut_detours: false
 # (without the fix 6.31 -> 5.70 %; README, Figure 5)
 goal_bias_repeat: every_step
 # shortcut_spacing stays `graph`'s 0.01: on the arm that is δ (0.01 rad), as measured
+# (and shortcut_final_spacing, δ, is then the same: it changes nothing on the arm)

@@ -18,6 +18,7 @@ shortcut_candidates: 0      # ... and no chord candidates on the best path
 shortcut_new_states: false
 shortcut_region: segment
 shortcut_detours: false
+shortcut_final_spacing: null
 blocked_cones: false        # Algorithm 1: a blocked move only replaces its edge (line 17)
 blocked_variance: false
 blocked_short: false

@@ -95,6 +95,11 @@ class ShortcutCandidates:
         self.spacing = delta if spacing is None else max(spacing, delta)
         self.proposed = 0   # candidates proposed so far
 
+    def refine(self, spacing: float) -> None:
+        """From now on a candidate need only lie `spacing` (never less than δ) from the
+        path's nodes (and, with new_states, from every node)."""
+        self.spacing = max(spacing, self.prior.controller.delta)
+
     def candidates(self, x: int) -> np.ndarray:
         """Candidates between x's successor on the best path and the chord that skips it.
 
