@@ -643,9 +643,10 @@ ADDITIONS_OFF = dict(goal_bias=False, shortcut_candidates=0, blocked_cones=False
                      rescore_targets=False,
                      goal_ends_exploration=False, link_came_from=False,
                      bound_gp_mean=False, shortcut_new_states=False,
-                     bound_exploration_edges=False)
+                     bound_exploration_edges=False, shortcut_final_spacing=None)
 # the components behind those switches, and the methods through which each one acts
 ADDITION_METHODS = [(GoalBias, "candidates"), (ShortcutCandidates, "candidates"),
+                    (ShortcutCandidates, "refine"),
                     (BlockedCones, "blocked"), (BlockedCones, "in_cone"),
                     (BlockedCones, "prune"), (DeadEndVariance, "blocked"),
                     (DeadEndVariance, "__call__"), (GoalVariance, "__call__"),
