@@ -83,18 +83,18 @@ class GraphAgent:
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)
         self.episode = 0
-        self._sched_cache: dict[tuple[int, int], float] = {}
+        self._sched_cache: dict[Schedule, float] = {}
         self.training_time = 0.0
         self.insertion.add_node(prior.start)  # line 1: V = {x^S}
         self.planners.C.set_exit(0, 0.0)      # c(x^S, x^S) = 0
 
     # schedules ----------------------------------------------------------------------------
     def _sched(self, s: Schedule) -> float:
-        # a schedule's value is fixed within an episode, and read several times a step
-        key = (id(s), self.episode)
-        value = self._sched_cache.get(key)
+        # a schedule's value is fixed within an episode (the cache is emptied when one
+        # ends), and read several times a step
+        value = self._sched_cache.get(s)
         if value is None:
-            value = self._sched_cache[key] = s(self.episode)
+            value = self._sched_cache[s] = s(self.episode)
         return value
 
     # Algorithm 1 ----------------------------------------------------------------------------
