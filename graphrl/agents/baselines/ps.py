@@ -76,10 +76,6 @@ class _Queue:
         n = self.size
         return list(zip(self.key[:n].tolist(), self.cell[:n].tolist(), strict=True))
 
-    def push(self, c: int, p: float) -> None:
-        self.key, self.cell, self.size = ps_kernels.push(self.prio, self.key, self.cell,
-                                                         self.size, c, float(p))
-
     def pop(self) -> int | None:
         c, self.size = ps_kernels.pop(self.prio, self.key, self.cell, self.size)
         return None if c < 0 else int(c)
@@ -112,12 +108,6 @@ class PrioritizedSweepingAgent:
         m = self.model
         q = m.reward[c] + self.V[np.where(m.valid[c], m.next[c], 0)]
         return np.where(m.valid[c], q, -np.inf)
-
-    def backup(self, s: int) -> float:
-        """V(s) <- max_a Q(s, a); returns |ΔV|."""
-        self.n_backups += 1
-        m = self.model
-        return float(ps_kernels.backup(s, self.V, m.next, m.reward, m.valid))
 
     def sweep(self, c: int) -> None:
         """Back up the cell just experienced first, then up to k - 1 queued cells; a backup
