@@ -83,6 +83,32 @@ class EdgeArrays:
         self.n_edge_ids = e + 1
         return e
 
+    def add_edges(self, us: np.ndarray, vs: np.ndarray, costs: np.ndarray,
+                  visited: bool) -> int:
+        """`add_edge` for every (us[t], vs[t], costs[t]) in turn, in one compiled pass (a
+        new node brings dozens of edges at once); returns the first new id."""
+        us = np.ascontiguousarray(us, dtype=np.int64)
+        vs = np.ascontiguousarray(vs, dtype=np.int64)
+        costs = np.ascontiguousarray(costs, dtype=float)
+        e0, m = self.n_edge_ids, len(us)
+        while e0 + m > self.edge_int.shape[1]:
+            self.edge_int = _grow(self.edge_int, -1)
+        flags = np.where(self.goal[us], SRC_GOAL, 0) | (VISITED if visited else 0)
+        used = np.array([self._used["out"], self._used["in"]], dtype=np.int64)
+        t = 0
+        while True:
+            t, full = _append_edges(t, us, vs, costs, flags.astype(np.int64), e0,
+                                    self.node_int, self.edge_int, self.out_int,
+                                    self.out_cost, self.in_int, self.in_cost, used)
+            if t == m:
+                break
+            pool = "out" if full == 0 else "in"  # a block move found that pool full
+            ints, cost = self._pool(pool)
+            self._set_pool(pool, _grow(ints, 0), _grow(cost, 0.0))
+        self._used["out"], self._used["in"] = int(used[0]), int(used[1])
+        self.n_edge_ids = e0 + m
+        return e0
+
     def remove_edge(self, e: int) -> None:
         ei = self.edge_int
         self._delete("out", int(ei[_E_SRC, e]), int(ei[_E_OUT, e]))
@@ -112,6 +138,17 @@ class EdgeArrays:
     def out_visited(self, edges: np.ndarray) -> np.ndarray:
         """Whether each (live) edge is visited, read from its out-pool slot."""
         return (self.out_int[FLAGS, self.edge_int[_E_OUT, edges]] & VISITED) != 0
+
+    def edge_state(self, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per edge id: whether it is alive, whether visited, and its reward (-cost: the
+        negation is exact, so the reward it was given). A removed edge reads as not
+        visited, reward 0."""
+        slot = self.edge_int[_E_OUT, edges]
+        alive = slot >= 0
+        live = np.where(alive, slot, 0)
+        visited = alive & ((self.out_int[FLAGS, live] & VISITED) != 0)
+        reward = np.where(alive, -self.out_cost[live], 0.0)
+        return alive, visited, reward
 
     # pools ------------------------------------------------------------------------------
     def _pool(self, pool: str) -> tuple[np.ndarray, np.ndarray]:
@@ -177,6 +214,56 @@ def _delete_slot(node_int, start, node, k, ints, costs, edge_int, slot_row):
 
 # rows of `edge_int` (per edge id): endpoints and the edge's slot in each pool
 _E_SRC, _E_DST, _E_OUT, _E_IN = range(4)
+
+
+@njit(cache=True)
+def _append_slot(node_int, start, room, node, nbr, e, flag, cost, ints, costs, edge_int,
+                 slot_row, used, p):
+    """`EdgeArrays._append` for pool p (0 out, 1 in), whose room the caller checked."""
+    s = node_int[start, node]
+    d = node_int[start + 1, node]
+    if d == node_int[room, node]:
+        new = used[p]
+        used[p] = new + 2 * d
+        for j in range(d):
+            for r in range(ints.shape[0]):
+                ints[r, new + j] = ints[r, s + j]
+            costs[new + j] = costs[s + j]
+            edge_int[slot_row, ints[EID, new + j]] = new + j
+        node_int[start, node] = new
+        node_int[room, node] = 2 * d
+        s = new
+    k = s + d
+    ints[NBR, k] = nbr
+    ints[FLAGS, k] = flag
+    ints[EID, k] = e
+    costs[k] = cost
+    node_int[start + 1, node] = d + 1
+    return k
+
+
+@njit(cache=True)
+def _append_edges(t0, us, vs, costs, flags, e0, node_int, edge_int, out_int, out_cost,
+                  in_int, in_cost, used):
+    """Edges t0, t0+1, ... of a batch, in order; stops before an edge whose block move
+    would overrun a pool, returning its index and that pool (0 out, 1 in) to grow."""
+    for t in range(t0, len(us)):
+        u, v = us[t], vs[t]
+        d = node_int[OUT_DEG, u]
+        if d == node_int[OUT_ROOM, u] and used[0] + 2 * d > out_cost.shape[0]:
+            return t, 0
+        d = node_int[IN_DEG, v]
+        if d == node_int[IN_ROOM, v] and used[1] + 2 * d > in_cost.shape[0]:
+            return t, 1
+        e = e0 + t
+        edge_int[_E_SRC, e] = u
+        edge_int[_E_DST, e] = v
+        edge_int[_E_OUT, e] = _append_slot(node_int, OUT_START, OUT_ROOM, u, v, e, flags[t],
+                                           costs[t], out_int, out_cost, edge_int, _E_OUT,
+                                           used, 0)
+        edge_int[_E_IN, e] = _append_slot(node_int, IN_START, IN_ROOM, v, u, e, flags[t],
+                                          costs[t], in_int, in_cost, edge_int, _E_IN, used, 1)
+    return len(us), -1
 
 
 def _grow(a: np.ndarray, fill) -> np.ndarray:

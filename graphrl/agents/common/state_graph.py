@@ -92,6 +92,36 @@ class StateGraph:
         self.n_edges += 1
         return eid
 
+    def add_edge_pairs(self, i: int, js: list[int], rewards: np.ndarray,
+                       visited: bool) -> list[int]:
+        """`add_edge(i, j, r)` then `add_edge(j, i, r)` for each j and its reward r, in
+        that order (the same ids, lists and arrays), in one batch; returns the edge ids."""
+        m = 2 * len(js)
+        if not m:
+            return []
+        eid = len(self.src)
+        ids = list(range(eid, eid + m))
+        others = np.asarray(js, dtype=np.int64)
+        us = np.empty(m, dtype=np.int64)
+        us[0::2], us[1::2] = i, others
+        vs = np.empty(m, dtype=np.int64)
+        vs[0::2], vs[1::2] = others, i
+        rewards = [float(r) for r in rewards for _ in (0, 1)]
+        self.src.extend(us.tolist())
+        self.dst.extend(vs.tolist())
+        self.reward.extend(rewards)
+        self.visited.extend([bool(visited)] * m)
+        self.n_visits.extend([int(visited)] * m)
+        self.alive.extend([True] * m)
+        succ_i, pred_i = self.succ[i], self.pred[i]
+        for k, j in enumerate(js):
+            e = eid + 2 * k
+            succ_i[j] = self.pred[j][i] = e
+            self.succ[j][i] = pred_i[j] = e + 1
+        self.arrays.add_edges(us, vs, -np.asarray(rewards), bool(visited))
+        self.n_edges += m
+        return ids
+
     def remove_edge(self, i: int, j: int) -> None:
         eid = self.succ[i].pop(j)
         del self.pred[j][i]

@@ -61,17 +61,16 @@ class GraphInsertion:
         """
         g = self.graph
         i = self.add_node(x_new)
-        edges: list[int] = []
         near = set(g.within(x_new, self.neighbour_radius))
         if self.link_came_from:
             near.add(came_from)
-        for j in sorted(near):
-            if j == i:
-                continue
-            r_hat = -float(self.controller.planned_duration(g.positions[i], g.positions[j]))
-            for a, b in ((i, j), (j, i)):
-                edges.append(g.add_edge(a, b, r_hat, visited=False))
-                self.planners.edge_changed(a, b, visited=False)
+        near.discard(i)
+        js = sorted(near)
+        # r̂ of i -> j, also that of j -> i; (i, j) then (j, i) for each j in turn
+        r_hat = -self.controller.planned_duration(g.positions[i], g.positions[js])
+        edges = g.add_edge_pairs(i, js, r_hat, visited=False)
+        self.planners.edges_changed([a for j in js for a in (i, j)],
+                                    [b for j in js for b in (j, i)], visited=False)
         self._invalidate_exploration_nodes(x_new, theta_exp_min)
         return InsertedNode(i, edges)
 
@@ -136,11 +135,8 @@ class GraphInsertion:
         items = np.asarray(items, dtype=np.int64)
         if not len(items):
             return items
-        edges = q.edge[items].tolist()
-        alive = np.array([g.alive[e] for e in edges], dtype=bool)
-        visited = np.array([g.visited[e] for e in edges], dtype=bool)
-        reward = np.array([g.reward[e] for e in edges], dtype=float)
-        ends = g.arrays.edge_int[:2, edges]  # rows: src, dst
+        alive, visited, reward = g.arrays.edge_state(q.edge[items])
+        ends = g.arrays.edge_int[:2, q.edge[items]]  # rows: src, dst
         # the same float comparison per edge as a scalar test makes
         no_shortcut = -cost[ends[0]] + reward <= -cost[ends[1]]
         return items[~alive | visited | no_shortcut]

@@ -57,6 +57,13 @@ class GraphPlanners:
         if visited:
             self.C.edge_changed(v, u)
 
+    def edges_changed(self, us: list[int], vs: list[int], visited: bool) -> None:
+        """`edge_changed(u, v, visited)` for each pair in turn."""
+        self.V.edges_changed(us)
+        self.V_exp.edges_changed(us)
+        if visited:
+            self.C.edges_changed(vs)
+
     def set_exits(self, queue: ExplorationQueue) -> None:
         """Re-set the exits of V and V^exp at the nodes whose items in Q changed."""
         is_node = queue.kind[: queue.n] == NODE  # read at item ids only, all below n

@@ -127,6 +127,10 @@ class PrioritizedSweeping:
         del v  # part of the interface for clarity; u's successor scan sees the change
         self._pending.append(u)
 
+    def edges_changed(self, us: list[int]) -> None:
+        """`edge_changed` for edges out of each u in turn (their ends are not needed)."""
+        self._pending.extend(us)
+
     def replan(self) -> int:
         """Process all inconsistent nodes; returns the number of backups (pops) done.
 
