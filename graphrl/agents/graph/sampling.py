@@ -4,9 +4,9 @@ An execution time t is drawn uniformly in [t_min, t_max] and a constant action u
 in U (the ball of radius v_max); the prior's local model f̂ then gives the state reached.
 
 Both functions run in compiled code where the prior is the plain `Prior` (its f̂, box and
-metric). The compiled versions draw from the same `np.random.Generator` in the same order
-(numba's generator methods give numpy's streams) and do the same float operations in the
-same order as the numpy ones, which stay as the definition (`*_reference`, tested equal).
+metric). The draws stay numpy's (the same calls in the same order); the compiled code does
+the same float operations in the same order as the numpy definitions (`*_reference`,
+tested equal).
 """
 
 from __future__ import annotations
@@ -32,8 +32,11 @@ def sample_new_node(prior: Prior, rng: np.random.Generator, here: np.ndarray, n:
         # in 2-D the ball's radius is v_max * sqrt(uniform), which numpy computes as sqrt
         # (its fast path for the power 0.5); other powers call pow, whose SIMD versions
         # differ between machines, so they stay with numpy
-        return _sample_2d(rng, np.asarray(here, dtype=float), n, min(t_lo, t_hi),
-                          max(t_lo, t_hi), float(prior.v_max))
+        t = rng.uniform(min(t_lo, t_hi), max(t_lo, t_hi), n)
+        direction = rng.normal(size=(n, 2))
+        radius = rng.uniform(size=n)
+        return _sample_2d(np.asarray(here, dtype=float), t, direction, radius,
+                          float(prior.v_max))
     return sample_new_node_reference(prior, rng, here, n, t_lo, t_hi)
 
 
@@ -49,12 +52,9 @@ def sample_new_node_reference(prior: Prior, rng: np.random.Generator, here: np.n
 
 
 @njit(cache=True)
-def _sample_2d(rng, here, n, t_lo, t_hi, v_max):
-    t = rng.uniform(t_lo, t_hi, n)
-    direction = rng.normal(size=(n, 2))
-    radius = rng.uniform(size=n)
-    out = np.empty((n, 2))
-    for i in range(n):
+def _sample_2d(here, t, direction, radius, v_max):
+    out = np.empty((len(t), 2))
+    for i in range(len(t)):
         norm = np.sqrt(direction[i, 0] * direction[i, 0] + direction[i, 1] * direction[i, 1])
         speed = v_max * np.sqrt(radius[i])
         for j in range(2):
