@@ -62,3 +62,19 @@ def test_local_gp_is_its_numpy_reference_bit_for_bit() -> None:
         a = local_gp(query, train_x, train_y, prior_query, prior_train, beta, noise)
         b = local_gp_reference(query, train_x, train_y, prior_query, prior_train, beta, noise)
         assert np.array_equal(a.mean, b.mean) and np.array_equal(a.var, b.var)
+
+
+def test_without_the_probe_s_agreement_the_split_path_gives_the_same_floats(monkeypatch) -> None:
+    """Where the fused kernel's floats differ from numpy's (another build of numpy or its
+    LAPACK), `local_gp` keeps the numpy calls: both ways give the reference's floats."""
+    from graphrl.agents.graph import exploration
+    from graphrl.agents.graph.exploration import local_gp, local_gp_reference
+
+    rng = np.random.default_rng(5)
+    args = (rng.uniform(size=(9, 3)), rng.uniform(size=(9, 10, 3)), rng.normal(size=(9, 10)),
+            rng.normal(size=9), rng.normal(size=(9, 10)), 0.15, 1e-3)
+    ref = local_gp_reference(*args)
+    for verdict in (True, False):
+        monkeypatch.setattr(exploration, "_FUSED", [verdict])
+        got = local_gp(*args)
+        assert np.array_equal(got.mean, ref.mean) and np.array_equal(got.var, ref.var)

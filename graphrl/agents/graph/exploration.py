@@ -39,12 +39,23 @@ def local_gp(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
     The prior mean is the optimistic estimate V̂, so far from the training points the
     prediction returns to V̂ and the variance to 1.
 
-    The arithmetic is that of the plain numpy version (`local_gp_reference`); the compiled
-    kernels only do the elementwise parts and the reshuffling around numpy's einsum, exp
-    and LAPACK solve, which stay as they are (their float results depend on their own
-    SIMD/FMA code paths).
+    The arithmetic is that of the plain numpy version (`local_gp_reference`). In 2-D and
+    3-D one compiled kernel does all of it, if a probe at first use finds it equal to the
+    numpy calls bit for bit (`_fused_agrees`: einsum's order of summation, exp and the
+    LAPACK solve depend on how numpy and scipy were built for this machine). Otherwise
+    compiled kernels do only the elementwise parts around numpy's einsum, exp and solve.
     """
     train_x = np.ascontiguousarray(train_x, dtype=float)
+    if train_x.shape[2] in (2, 3) and train_x.shape[1] and _fused_agrees():
+        mean, var = gp_kernels.local_gp_fused(
+            np.ascontiguousarray(query, dtype=float), train_x,
+            np.ascontiguousarray(train_y, dtype=float), np.asarray(prior_query, dtype=float),
+            np.ascontiguousarray(prior_train, dtype=float), 2.0 * beta * beta, float(noise))
+        return GPPrediction(mean=mean, var=var)
+    return _local_gp_split(query, train_x, train_y, prior_query, prior_train, beta, noise)
+
+
+def _local_gp_split(query, train_x, train_y, prior_query, prior_train, beta, noise):
     diff = gp_kernels.pair_differences(train_x)
     sq = np.einsum("mijd,mijd->mij", diff, diff)
     # one exp for the Gram matrices and k*: -d² / (2β²) of both, end to end
@@ -57,6 +68,31 @@ def local_gp(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
     mean = prior_query + np.einsum("mk,mk->m", k_star, sol[..., 0])
     var = 1.0 - np.einsum("mk,mk->m", k_star, sol[..., 1])
     return GPPrediction(mean=mean, var=np.maximum(var, 0.0))
+
+
+_FUSED: list[bool] = []  # the probe's verdict, once per process
+
+
+def _fused_agrees() -> bool:
+    """Whether `gp_kernels.local_gp_fused` gives the numpy calls' floats here: asked once,
+    on fixed random systems like the agent's (2-D and 3-D, 10 neighbours, near and far)."""
+    if not _FUSED:
+        probe = np.random.default_rng(0)  # a fixed probe, not a draw of any run
+        same = True
+        for d in (2, 3):
+            for scale in (1.0, 0.05):
+                m, k = 64, 10
+                args = (probe.uniform(0, 1, (m, d)) * scale,
+                        probe.uniform(0, 1, (m, k, d)) * scale, probe.normal(size=(m, k)),
+                        probe.normal(size=m), probe.normal(size=(m, k)))
+                q, x, y, pq, pt = args
+                mean, var = gp_kernels.local_gp_fused(q, x, y, pq, pt, 2.0 * 0.05 * 0.05,
+                                                      1e-3)
+                ref = _local_gp_split(q, x, y, pq, pt, 0.05, 1e-3)
+                same &= (np.array_equal(mean, ref.mean, equal_nan=True)
+                         and np.array_equal(var, ref.var, equal_nan=True))
+        _FUSED.append(bool(same))
+    return _FUSED[0]
 
 
 def local_gp_reference(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,

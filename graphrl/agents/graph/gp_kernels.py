@@ -69,3 +69,55 @@ def systems(e, train_y, prior_train, noise: float, m: int, k: int):
             rhs[a, i, 1] = e[p]
             p += 1
     return gram, k_star, rhs
+
+
+@njit(cache=True)
+def _sq_dist(train_x, a, i, j):
+    # |x_i - x_j|² as numpy's einsum("mijd,mijd->mij") adds it up on this machine's
+    # baseline SIMD (two lanes): in 2-D p0 + p1, in 3-D (p0 + p2) + p1. Only d = 2 and 3
+    # are compiled (`local_gp_fused`'s caller checks), and a probe checks the order
+    d0 = train_x[a, i, 0] - train_x[a, j, 0]
+    d1 = train_x[a, i, 1] - train_x[a, j, 1]
+    if train_x.shape[2] == 2:
+        return d0 * d0 + d1 * d1
+    d2 = train_x[a, i, 2] - train_x[a, j, 2]
+    return (d0 * d0 + d2 * d2) + d1 * d1
+
+
+@njit(cache=True)
+def local_gp_fused(query, train_x, train_y, prior_query, prior_train, two_beta_sq: float,
+                   noise: float):
+    """The whole of `local_gp` (mean, var) in one pass, system by system: the same float
+    operations in the same order as its numpy calls (einsum's sums as `_sq_dist` says and,
+    over a strided operand, from left to right; exp; LAPACK's gesv, which numba calls
+    through scipy). `exploration.local_gp` uses it only after a probe came out equal."""
+    m, k, d = train_x.shape
+    mean = np.empty(m)
+    var = np.empty(m)
+    gram = np.empty((k, k))
+    k_star = np.empty(k)
+    rhs = np.empty((k, 2))
+    for a in range(m):
+        for i in range(k):
+            for j in range(k):
+                e = np.exp(-_sq_dist(train_x, a, i, j) / two_beta_sq)
+                gram[i, j] = e + noise if i == j else e
+        for i in range(k):
+            s = 0.0
+            for c in range(d):
+                diff = train_x[a, i, c] - query[a, c]
+                s = diff * diff if c == 0 else s + diff * diff
+            e = np.exp(-s / two_beta_sq)
+            k_star[i] = e
+            rhs[i, 0] = train_y[a, i] - prior_train[a, i]
+            rhs[i, 1] = e
+        sol = np.linalg.solve(gram, rhs)
+        acc0 = 0.0
+        acc1 = 0.0
+        for i in range(k):
+            acc0 += k_star[i] * sol[i, 0]
+            acc1 += k_star[i] * sol[i, 1]
+        mean[a] = prior_query[a] + (acc0 + 0.0)
+        v = 1.0 - (acc1 + 0.0)
+        var[a] = v if (v > 0.0 or v != v) else 0.0  # np.maximum(v, 0.0); NaN stays NaN
+    return mean, var
