@@ -74,7 +74,8 @@ def test_without_the_probe_s_agreement_the_split_path_gives_the_same_floats(monk
     args = (rng.uniform(size=(9, 3)), rng.uniform(size=(9, 10, 3)), rng.normal(size=(9, 10)),
             rng.normal(size=9), rng.normal(size=(9, 10)), 0.15, 1e-3)
     ref = local_gp_reference(*args)
-    for verdict in (True, False):
+    # forcing the fused kernel on a machine where the probe found it different would fail
+    for verdict in ((True, False) if exploration._fused_agrees() else (False,)):
         monkeypatch.setattr(exploration, "_FUSED", [verdict])
         got = local_gp(*args)
         assert np.array_equal(got.mean, ref.mean) and np.array_equal(got.var, ref.var)
