@@ -748,3 +748,24 @@ def test_bound_gp_mean_switch(compose_cfg, puddle_task, bound, monkeypatch):
     # off: the raw mean, only kept <= 0 (the planners need exit costs >= 0)
     expected = [v_hat[0], 0.0] if bound else np.minimum(v_hat + 0.5, 0.0)
     np.testing.assert_allclose(score.exit_value, r_hat + expected)
+
+
+def test_stale_exploration_edges_compiled_as_read_from_the_graph_s_lists(compose_cfg,
+                                                                          puddle_task) -> None:
+    """The compiled test of stale exploration edges against the graph's Python lists
+    (alive, visited, reward), on every exploration edge Q ever held in a short run."""
+    agent = new_agent(compose_cfg, puddle_task)
+    env = puddle_task.environment(np.random.default_rng(0))
+    g, q = agent.graph, agent.queue
+    checked = stale = 0
+    for _ in range(12):
+        agent.train_episode(env, 30.0, 1e9)
+        cost = agent.planners.C.costs()
+        items = np.flatnonzero(q.kind[: q.n] == EDGE)
+        expect = [i for i in items.tolist()
+                  if not g.alive[q.edge[i]] or g.visited[q.edge[i]]
+                  or -cost[g.src[q.edge[i]]] + g.reward[q.edge[i]] <= -cost[g.dst[q.edge[i]]]]
+        assert agent.insertion.stale_exploration_edges(items).tolist() == expect
+        checked += len(items)
+        stale += len(expect)
+    assert 0 < stale < checked  # both kinds seen

@@ -139,17 +139,6 @@ class EdgeArrays:
         """Whether each (live) edge is visited, read from its out-pool slot."""
         return (self.out_int[FLAGS, self.edge_int[_E_OUT, edges]] & VISITED) != 0
 
-    def edge_state(self, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per edge id: whether it is alive, whether visited, and its reward (-cost: the
-        negation is exact, so the reward it was given). A removed edge reads as not
-        visited, reward 0."""
-        slot = self.edge_int[_E_OUT, edges]
-        alive = slot >= 0
-        live = np.where(alive, slot, 0)
-        visited = alive & ((self.out_int[FLAGS, live] & VISITED) != 0)
-        reward = np.where(alive, -self.out_cost[live], 0.0)
-        return alive, visited, reward
-
     # pools ------------------------------------------------------------------------------
     def _pool(self, pool: str) -> tuple[np.ndarray, np.ndarray]:
         return (self.out_int, self.out_cost) if pool == "out" else (self.in_int, self.in_cost)
@@ -214,6 +203,7 @@ def _delete_slot(node_int, start, node, k, ints, costs, edge_int, slot_row):
 
 # rows of `edge_int` (per edge id): endpoints and the edge's slot in each pool
 _E_SRC, _E_DST, _E_OUT, _E_IN = range(4)
+EDGE_OUT_SLOT = _E_OUT  # -1 once the edge is removed
 
 
 @njit(cache=True)

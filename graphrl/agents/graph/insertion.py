@@ -11,7 +11,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
+from graphrl.agents.common.edge_arrays import EDGE_OUT_SLOT, FLAGS, VISITED
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.exploration import ExplorationScorer
 from graphrl.agents.graph.planners import GraphPlanners
@@ -135,8 +137,22 @@ class GraphInsertion:
         items = np.asarray(items, dtype=np.int64)
         if not len(items):
             return items
-        alive, visited, reward = g.arrays.edge_state(q.edge[items])
-        ends = g.arrays.edge_int[:2, q.edge[items]]  # rows: src, dst
-        # the same float comparison per edge as a scalar test makes
-        no_shortcut = -cost[ends[0]] + reward <= -cost[ends[1]]
-        return items[~alive | visited | no_shortcut]
+        a = g.arrays
+        return _stale_edges(items, q.edge, a.edge_int, a.out_int, a.out_cost,
+                            np.asarray(cost, dtype=float))
+
+
+@njit(cache=True)
+def _stale_edges(items, item_edge, edge_int, out_int, out_cost, cost):
+    """The items whose edge is removed (no out-slot), visited, or no longer a shortcut:
+    c(x^S, a) + r(e) <= c(x^S, b), with the reward read back as -cost (exact)."""
+    out = np.empty(len(items), dtype=np.int64)
+    m = 0
+    for t in range(len(items)):
+        e = item_edge[items[t]]
+        slot = edge_int[EDGE_OUT_SLOT, e]
+        if (slot < 0 or (out_int[FLAGS, slot] & VISITED) != 0
+                or -cost[edge_int[0, e]] + -out_cost[slot] <= -cost[edge_int[1, e]]):
+            out[m] = items[t]
+            m += 1
+    return out[:m]
