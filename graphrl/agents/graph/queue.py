@@ -186,15 +186,13 @@ class ExplorationQueue:
                                              self.kind, self.sigma, path_value,
                                              float(theta_sigma), n, float(edge_floor),
                                              eligible_max)
-            if not targets.any():
-                break
+            if not len(edge_targets):
+                break  # no exploration edge among the targets: none can be stale
             stale = stale_edges(edge_targets)
             if not len(stale):
                 break
             self.deactivate(stale)
-        flipped = np.flatnonzero(targets != self.in_targets[:n])
-        self.changed |= set(self.parent[flipped].tolist())
-        self.in_targets[:n] = targets
+        self.changed.update(_set_targets(targets, self.in_targets, self.parent, n).tolist())
 
     def node_items_near(self, x: np.ndarray, radius: float) -> np.ndarray:
         ids = self.active_ids()
@@ -254,3 +252,17 @@ def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: f
                 edges[m] = i
                 m += 1
     return targets, edges[:m]
+
+
+@njit(cache=True)
+def _set_targets(targets, in_targets, parent, n: int):
+    """in_targets[:n] = targets; returns the parents of the items that changed (the
+    parents whose V^exp exits may move)."""
+    out = np.empty(n, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        if targets[i] != in_targets[i]:
+            out[m] = parent[i]
+            m += 1
+            in_targets[i] = targets[i]
+    return out[:m]
