@@ -40,3 +40,32 @@ def test_minus_zero_ties_with_zero():
     # a sort on (-value, index) treats -0.0 and 0.0 as equal: the earlier option wins
     assert _best_moving(_options([-0.0, 0.0]), lambda o, i: True) == 0
     assert _best_moving(_options([0.0, -0.0]), lambda o, i: True) == 0
+
+
+def test_the_compiled_choice_is_the_python_one_with_select_action_s_move_test():
+    """`_best_moving_compiled` against `_best_moving` with the distance test of
+    `select_action`, on random options: ties, ±0, non-finite values, exploration nodes
+    (a position of their own) and targets within δ of the state."""
+    from graphrl.agents.graph.selection import _best_moving_compiled
+    from graphrl.tasks.base import Prior
+
+    rng = np.random.default_rng(3)
+    delta = 0.01
+    for _ in range(3000):
+        d = int(rng.choice([2, 3]))
+        positions, item_pos = rng.uniform(size=(20, d)), rng.uniform(size=(30, d))
+        state = positions[int(rng.integers(20))] + rng.choice([0.0, 0.005, 0.5])
+        n = int(rng.integers(0, 12))
+        value = rng.choice([-1.0, -0.5, -0.0, 0.0, np.inf, -np.inf, np.nan], size=n)
+        value = np.where(rng.uniform(size=n) < 0.5, -rng.uniform(size=n), value)
+        node = np.where(rng.uniform(size=n) < 0.5, rng.integers(0, 20, n), -1)
+        item = np.where(node < 0, rng.integers(0, 30, n), -1)
+        o = Options(value, node.astype(np.int64), item.astype(np.int64))
+
+        def moves(o: Options, i: int) -> bool:
+            t = item_pos[o.item[i]] if o.node[i] < 0 else positions[o.node[i]]
+            return (np.isfinite(o.value[i])
+                    and float(Prior.distance(t, state)) > delta)
+
+        assert _best_moving_compiled(o, item_pos, positions, state, delta) == \
+            _best_moving(o, moves)

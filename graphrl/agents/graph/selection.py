@@ -11,6 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.planners import GraphPlanners
@@ -76,11 +77,17 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
         return (math.isfinite(o.value[i])
                 and float(prior.distance(target(o, i), state)) > delta)
 
-    best = _best_moving(options, moves)
+    def best_moving(o: Options) -> int | None:
+        if type(prior).distance is Prior.distance:  # the plain metric: compiled
+            return _best_moving_compiled(o, q.pos, g.positions,
+                                         np.asarray(state, dtype=float), delta)
+        return _best_moving(o, moves)
+
+    best = best_moving(options)
     if best is None:
         # no exploration target is reachable: follow the task policy instead
         options = _edge_options(x, g, planners.value)
-        best = _best_moving(options, moves)
+        best = best_moving(options)
     if best is None:
         # nothing known leads anywhere: step to a random neighbour state
         cand = sample_new_node(x)
@@ -92,6 +99,34 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     node, item = int(options.node[best]), int(options.item[best])
     return Action(target(options, best), node=None if node < 0 else node,
                   item=None if item < 0 else item)
+
+
+def _best_moving_compiled(options: Options, item_pos: np.ndarray, positions: np.ndarray,
+                          state: np.ndarray, delta: float) -> int | None:
+    """`_best_moving` with `select_action`'s test of a move (its target farther than δ
+    from the state, by the task's Euclidean metric) in one compiled pass."""
+    best = _best_moving_kernel(options.value, options.node, options.item, item_pos,
+                               positions, state, float(delta))
+    return None if best < 0 else int(best)
+
+
+@njit(cache=True)
+def _best_moving_kernel(value, node, item, item_pos, positions, state, delta):
+    v = np.empty(len(value))
+    for i in range(len(value)):
+        v[i] = value[i] if np.isfinite(value[i]) else -np.inf
+    while len(v):
+        i = np.argmax(v)  # the first of equal values, as numpy's
+        if v[i] == -np.inf:
+            return -1
+        s = 0.0
+        for c in range(len(state)):
+            d = (item_pos[item[i], c] if node[i] < 0 else positions[node[i], c]) - state[c]
+            s = d * d if c == 0 else s + d * d  # coordinate by coordinate, as row_norms
+        if np.sqrt(s) > delta:
+            return i
+        v[i] = -np.inf
+    return -1
 
 
 def _best_moving(options: Options, moves: Callable[[Options, int], bool]) -> int | None:
