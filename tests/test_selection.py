@@ -62,7 +62,8 @@ def test_the_compiled_choice_is_the_python_one_with_select_action_s_move_test():
         item = np.where(node < 0, rng.integers(0, 30, n), -1)
         o = Options(value, node.astype(np.int64), item.astype(np.int64))
 
-        def moves(o: Options, i: int) -> bool:
+        def moves(o: Options, i: int, item_pos=item_pos, positions=positions,
+                  state=state) -> bool:
             t = item_pos[o.item[i]] if o.node[i] < 0 else positions[o.node[i]]
             return (np.isfinite(o.value[i])
                     and float(Prior.distance(t, state)) > delta)
