@@ -45,6 +45,7 @@ class StateGraph:
         self.dim = dim
         self._pos = np.empty((capacity, dim))
         self.n_nodes = 0
+        self.positions: np.ndarray = self._pos[:0]
         self.in_goal: list[bool] = []
         self.succ: list[dict[int, int]] = []  # node -> {successor: edge id}
         self.pred: list[dict[int, int]] = []  # node -> {predecessor: edge id}
@@ -59,15 +60,13 @@ class StateGraph:
         self.n_edges = 0
         self._tree: cKDTree | None = None
 
-    @property
-    def positions(self) -> np.ndarray:
-        return self._pos[: self.n_nodes]
-
     def add_node(self, x: np.ndarray, in_goal: bool) -> int:
         if self.n_nodes == len(self._pos):
             self._pos = np.concatenate([self._pos, np.empty_like(self._pos)])
         self._pos[self.n_nodes] = x
         self.n_nodes += 1
+        # the nodes' coordinates, a view kept current here: read a dozen times a step
+        self.positions = self._pos[: self.n_nodes]
         self.in_goal.append(bool(in_goal))
         self.succ.append({})
         self.pred.append({})
