@@ -750,14 +750,16 @@ def test_bound_gp_mean_switch(compose_cfg, puddle_task, bound, monkeypatch):
     np.testing.assert_allclose(score.exit_value, r_hat + expected)
 
 
-def test_stale_exploration_edges_compiled_as_read_from_the_graph_s_lists(compose_cfg,
-                                                                          puddle_task) -> None:
-    """The compiled test of stale exploration edges against the graph's Python lists
-    (alive, visited, reward), on every exploration edge Q ever held in a short run."""
+def test_exploration_edge_tests_compiled_as_read_from_the_graph_s_lists(compose_cfg,
+                                                                        puddle_task) -> None:
+    """The compiled tests of exploration edges (stale ones; which new edges go on Q)
+    against the graph's Python lists (alive, visited, reward), in a short run."""
     agent = new_agent(compose_cfg, puddle_task)
     env = puddle_task.environment(np.random.default_rng(0))
+    from graphrl.agents.graph.insertion import _exploration_edges
+
     g, q = agent.graph, agent.queue
-    checked = stale = 0
+    checked = stale = shortcuts = 0
     for _ in range(12):
         agent.train_episode(env, 30.0, 1e9)
         cost = agent.planners.C.costs()
@@ -768,4 +770,21 @@ def test_stale_exploration_edges_compiled_as_read_from_the_graph_s_lists(compose
         assert agent.insertion.stale_exploration_edges(items).tolist() == expect
         checked += len(items)
         stale += len(expect)
+        # and which edges would go on Q as exploration edges (with σ and exit value)
+        v = -agent.planners.V.costs()
+        c = -cost
+        want = []
+        for e in range(len(g.src)):
+            a, b = g.src[e], g.dst[e]
+            if (g.alive[e] and not g.visited[e] and not g.in_goal[a] and np.isfinite(c[a])
+                    and c[a] + g.reward[e] > c[b] and np.isfinite(v[b])):
+                want.append((e, c[a] + (g.reward[e] + v[b]), g.reward[e] + v[b]))
+        arr = g.arrays
+        found, sigma, exit_value = _exploration_edges(
+            np.arange(len(g.src)), arr.edge_int, arr.out_int, arr.out_cost, arr.goal, c, v,
+            True)
+        assert list(zip(found.tolist(), sigma.tolist(), exit_value.tolist(),
+                        strict=True)) == want
+        shortcuts += len(want)
     assert 0 < stale < checked  # both kinds seen
+    assert shortcuts > 0

@@ -116,19 +116,14 @@ class GraphInsertion:
 
         Reads c(x^S, ·) and V, so C and V must be re-planned after the insertion first.
         """
-        g = self.graph
-        c = -self.planners.C.costs()
-        v = -self.planners.V.costs()
-        for e in edges:
-            if not g.alive[e] or g.visited[e]:
-                continue
-            a, b = g.src[e], g.dst[e]
-            if self.goal_ends_exploration and g.in_goal[a]:
-                continue  # addition: an episode ends at a goal node, an edge out is never taken
-            if np.isfinite(c[a]) and c[a] + g.reward[e] > c[b] and np.isfinite(v[b]):
-                exit_value = g.reward[e] + v[b]
-                self.queue.insert_exploration_edge(e, a, g.positions[b], c[a] + exit_value,
-                                                   exit_value)
+        g, a = self.graph, self.graph.arrays
+        # addition (goal_ends_exploration): an episode ends at a goal node, so an edge out
+        # of one is never taken
+        found, sigma, exit_value = _exploration_edges(
+            np.asarray(edges, dtype=np.int64), a.edge_int, a.out_int, a.out_cost, a.goal,
+            -self.planners.C.costs(), -self.planners.V.costs(), self.goal_ends_exploration)
+        for e, s, x in zip(found.tolist(), sigma.tolist(), exit_value.tolist(), strict=True):
+            self.queue.insert_exploration_edge(e, g.src[e], g.positions[g.dst[e]], s, x)
 
     def stale_exploration_edges(self, items: np.ndarray) -> np.ndarray:
         """Exploration edges already traversed, deleted, or no longer a shortcut."""
@@ -140,6 +135,32 @@ class GraphInsertion:
         a = g.arrays
         return _stale_edges(items, q.edge, a.edge_int, a.out_int, a.out_cost,
                             np.asarray(cost, dtype=float))
+
+
+@njit(cache=True)
+def _exploration_edges(edges, edge_int, out_int, out_cost, goal, c, v, goal_ends):
+    """The edges that would shorten the visited path to their end, in order: alive, not
+    visited, (with goal_ends) not out of a goal node, c(a) finite, c(a) + r(e) > c(b) and
+    V(b) finite; with σ = c(a) + (r(e) + V(b)) and the exit value r(e) + V(b)."""
+    found = np.empty(len(edges), dtype=np.int64)
+    sigma = np.empty(len(edges))
+    exit_value = np.empty(len(edges))
+    m = 0
+    for t in range(len(edges)):
+        e = edges[t]
+        slot = edge_int[EDGE_OUT_SLOT, e]
+        if slot < 0 or (out_int[FLAGS, slot] & VISITED) != 0:
+            continue
+        src, dst = edge_int[0, e], edge_int[1, e]
+        if goal_ends and goal[src]:
+            continue
+        reward = -out_cost[slot]
+        if np.isfinite(c[src]) and c[src] + reward > c[dst] and np.isfinite(v[dst]):
+            found[m] = e
+            exit_value[m] = reward + v[dst]
+            sigma[m] = c[src] + exit_value[m]
+            m += 1
+    return found[:m], sigma[:m], exit_value[:m]
 
 
 @njit(cache=True)
