@@ -101,3 +101,43 @@ def test_a_compiled_hold_that_disagrees_with_numpy_is_not_used(monkeypatch) -> N
     assert off._compiled_agrees is False
     ref.state = np.array([0.25, 0.6])
     assert r == HiddenEnvironment.hold(ref, np.array([0.3, 0.1]), 0.05)
+
+
+@pytest.mark.parametrize("feedback", [False, True])
+@pytest.mark.parametrize("puddles", [CLASSIC, SLANTED])
+def test_puddle_execute_is_the_base_class_s_execute(feedback: bool,
+                                                    puddles: tuple[Puddle, ...]) -> None:
+    """`PuddleWorld.execute` (its interval loop compiled, where its probe agrees) against
+    `HiddenEnvironment.execute`: the same end state, reward and duration, bit for bit."""
+    from graphrl.tasks.base import StraightLineController
+
+    rng = np.random.default_rng(3)
+    ctrl = StraightLineController(v_max=1.0, delta=0.005, feedback=feedback)
+    fast, ref = _world("max", puddles), _world("max", puddles)
+    for i in range(1500):
+        x = rng.uniform(0, 1, 2)
+        target = (x + rng.normal(size=2) * 0.01 if i % 5 == 0
+                  else rng.uniform(-0.1, 1.1, 2))  # near, and outside the box (walls)
+        limit = float(rng.uniform(0.01, 1.0)) if i % 3 == 0 else None
+        fast.state, ref.state = x.copy(), x.copy()
+        a = fast.execute(ctrl, target, limit)
+        b = HiddenEnvironment.execute(ref, ctrl, target, limit)
+        assert (a.reward, a.duration) == (b.reward, b.duration)
+        assert np.array_equal(a.state, b.state) and np.array_equal(fast.state, ref.state)
+    assert isinstance(fast._execute_agrees[ctrl], bool)
+
+
+def test_a_noisy_or_changed_world_executes_by_the_base_class() -> None:
+    from graphrl.tasks.base import StraightLineController
+
+    ctrl = StraightLineController(v_max=1.0)
+    noisy = PuddleWorld(start=np.array([0.25, 0.6]), rng=np.random.default_rng(0),
+                        velocity_noise=0.1, lo=np.zeros(2), hi=np.ones(2), puddles=CLASSIC,
+                        penalty=400.0, combine="max")
+    twin = PuddleWorld(start=np.array([0.25, 0.6]), rng=np.random.default_rng(0),
+                       velocity_noise=0.1, lo=np.zeros(2), hi=np.ones(2), puddles=CLASSIC,
+                       penalty=400.0, combine="max")
+    a = noisy.execute(ctrl, np.array([0.7, 0.2]))
+    b = HiddenEnvironment.execute(twin, ctrl, np.array([0.7, 0.2]))
+    assert a.reward == b.reward and np.array_equal(a.state, b.state)
+    assert not noisy._execute_agrees  # the noisy world never asked the probe

@@ -167,6 +167,66 @@ def puddle_hold(x, u, dt: float, substep: float, lo, hi, pa, pab, pdenom, pradiu
     return end, reward
 
 
+@njit(cache=True, inline="always")
+def _norm2(x0: float, x1: float, fused: bool) -> float:
+    # ``vector_norm`` of (x0, x1): sqrt of numpy's ``v.dot(v)``, which forms the sum with
+    # fused multiply-adds on some machines and without on others (the caller says which)
+    return math.sqrt(dot_fma2(x0, x1) if fused else x0 * x0 + x1 * x1)
+
+
+@njit(cache=True)
+def puddle_execute(x, target, v_max: float, delta: float, feedback: bool, interval: float,
+                   timeout_factor: float, timeout_extra: float, time_limit: float,
+                   has_limit: bool, substep: float, lo, hi, pa, pab, pdenom, pradius,
+                   penalty: float, combine_max: bool, dot_fused: bool):
+    """`HiddenEnvironment.execute` of a `StraightLineController` in the puddle world, each
+    interval's hold by `puddle_hold`: the end state, the reward and the time taken.
+
+    The controller's norms are ``vector_norm`` (`_norm2`, with numpy's ``dot`` as
+    `dot_fused` says it forms sums here) and the planned duration's ``row_norms`` of a 1-D
+    vector (a plain sum from -0.0, coordinate order)."""
+    x_start = x.copy()
+    if _norm2(x_start[0] - target[0], x_start[1] - target[1], dot_fused) <= delta:
+        return x_start, 0.0, 0.0
+    c0, c1 = target[0] - x_start[0], target[1] - x_start[1]
+    planned = math.sqrt((-0.0 + c0 * c0) + c1 * c1) / v_max
+    timeout = timeout_factor * planned + timeout_extra
+    if has_limit:
+        timeout = min(timeout, time_limit)
+    t, reward = 0.0, 0.0
+    n_intervals = max(1, int(np.ceil(planned / interval - 1e-9)))
+    first = planned - interval * (n_intervals - 1)
+    steps = 0
+    state = x_start.copy()
+    u = np.empty(2)
+    while t < timeout - 1e-12:
+        if t < planned - 1e-12:
+            dt = first if steps == 0 else min(interval, planned - t)
+        else:
+            dt = interval
+        dt = min(dt, timeout - t)
+        # StraightLineController.command
+        o0, o1 = (state[0], state[1]) if feedback else (x_start[0], x_start[1])
+        a0, a1 = target[0] - o0, target[1] - o1
+        dist = _norm2(a0, a1, dot_fused)
+        if dist == 0.0:
+            u[0], u[1] = 0.0, 0.0
+        else:
+            speed = v_max
+            if feedback:
+                speed = min(v_max, _norm2(target[0] - state[0], target[1] - state[1],
+                                          dot_fused) / dt)
+            u[0], u[1] = a0 * (speed / dist), a1 * (speed / dist)
+        state, r = puddle_hold(state, u, dt, substep, lo, hi, pa, pab, pdenom, pradius,
+                               penalty, combine_max)
+        reward += r
+        t += dt
+        steps += 1
+        if _norm2(state[0] - target[0], state[1] - target[1], dot_fused) <= delta:
+            break
+    return state, reward, t
+
+
 # the arm --------------------------------------------------------------------------------------
 # np.cos / np.sin stay in numpy (its SIMD versions may differ from libm in the last bit);
 # the arm's hold is: `arm_path` (the joint path and absolute link angles), numpy's cos and

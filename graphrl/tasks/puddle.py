@@ -7,10 +7,31 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graphrl.params import one_of, positive, vector
-from graphrl.tasks.base import HiddenEnvironment, compiled_or_reference_hold
+from graphrl.tasks.base import (
+    HiddenEnvironment,
+    StraightLineController,
+    Transition,
+    compiled_or_reference_hold,
+)
 from graphrl.tasks.goals import GoalParams
-from graphrl.tasks.kernels import puddle_hold
+from graphrl.tasks.kernels import puddle_execute, puddle_hold
 from graphrl.tasks.norms import axis_norms
+
+# moves on which the compiled execute is checked against the base class's before a world
+# uses it (see `PuddleWorld.execute`)
+COMPILED_EXECUTE_PROBES = 32
+_DOT_FUSED: list[bool] = []
+
+
+def _dot_fused() -> bool:
+    """Whether numpy's ``v.dot(v)`` of a 2-vector is formed with fused multiply-adds here
+    (its BLAS decides; on this project's machine it is not), from fixed random vectors.
+    Either way the compiled execute is only used after its own probe agrees."""
+    if not _DOT_FUSED:
+        v = np.random.default_rng(20073).normal(size=(256, 2))  # a fixed probe
+        plain = all(float(r.dot(r)) == r[0] * r[0] + r[1] * r[1] for r in v)
+        _DOT_FUSED.append(not plain)
+    return _DOT_FUSED[0]
 
 
 @dataclass(frozen=True)
@@ -92,6 +113,8 @@ class PuddleWorld(HiddenEnvironment):
     _capsules: tuple[np.ndarray, ...] | None = field(default=None, init=False, repr=False)
     # whether the compiled hold gives numpy's floats on this machine (checked on first use)
     _compiled_agrees: bool | None = field(default=None, init=False, repr=False)
+    # the same for the compiled execute, per controller
+    _execute_agrees: dict = field(default_factory=dict, init=False, repr=False)
 
     def cost_rate(self, points: np.ndarray) -> np.ndarray:
         return puddle_cost_rate(points, self.puddles, self.penalty, self.combine)
@@ -105,7 +128,64 @@ class PuddleWorld(HiddenEnvironment):
         # float operations (graphrl/tasks/kernels.py), without numpy's per-call overhead
         return compiled_or_reference_hold(self, PuddleWorld, u, dt)
 
-    def _compiled_hold(self, u: np.ndarray, dt: float) -> float:
+    def execute(self, controller: StraightLineController, target: np.ndarray,
+                time_limit: float | None = None) -> Transition:
+        # the base class's execute, its interval loop compiled with the hold (the same
+        # float operations, graphrl/tasks/kernels.py), where nothing else is in play: no
+        # velocity noise (its draws stay numpy's), the plain controller, this class's
+        # dynamics, costs and hold, and a probe that found the two equal here
+        cls = type(self)
+        if (self.velocity_noise > 0.0 or type(controller) is not StraightLineController
+                or cls.advance is not PuddleWorld.advance
+                or cls.cost_rate is not PuddleWorld.cost_rate
+                or cls.hold is not PuddleWorld.hold
+                or cls._compiled_hold is not PuddleWorld._compiled_hold
+                or not self._compiled_execute_agrees(controller)):
+            return HiddenEnvironment.execute(self, controller, target, time_limit)
+        return self._compiled_execute(controller, target, time_limit)
+
+    def _compiled_execute(self, controller: StraightLineController, target: np.ndarray,
+                          time_limit: float | None) -> Transition:
+        self._capsule_arrays()
+        c = controller
+        state, reward, t = puddle_execute(
+            np.asarray(self.state, dtype=float), np.asarray(target, dtype=float),
+            float(c.v_max), float(c.delta), bool(c.feedback), float(c.interval),
+            float(c.timeout_factor), float(c.timeout_extra),
+            0.0 if time_limit is None else float(time_limit), time_limit is not None,
+            self.substep, np.asarray(self.lo, dtype=float), np.asarray(self.hi, dtype=float),
+            *self._capsules, float(self.penalty), self.combine == "max", _dot_fused())
+        self.state = state
+        return Transition(state.copy(), float(reward), float(t))
+
+    def _compiled_execute_agrees(self, controller: StraightLineController) -> bool:
+        """Whether the compiled execute gives the base class's transitions here, for this
+        controller: checked once per controller on fixed random moves (the world's own
+        state is restored; its generator is not touched)."""
+        verdict = self._execute_agrees.get(controller)
+        if verdict is None:
+            rng = np.random.default_rng(20072)  # a fixed probe, not a draw of any run
+            saved = self.state.copy()
+            verdict = True
+            try:
+                lo, hi = np.asarray(self.lo, dtype=float), np.asarray(self.hi, dtype=float)
+                for i in range(COMPILED_EXECUTE_PROBES):
+                    x, target = rng.uniform(lo, hi), rng.uniform(lo, hi)
+                    if i % 4 == 0:  # short moves, ones within δ, ones with a time limit
+                        target = x + rng.normal(size=2) * controller.delta * 2
+                    limit = float(rng.uniform(0.01, 0.5)) if i % 3 == 0 else None
+                    self.state = x.copy()
+                    fast = self._compiled_execute(controller, target, limit)
+                    self.state = x.copy()
+                    slow = HiddenEnvironment.execute(self, controller, target, limit)
+                    verdict &= (fast.reward == slow.reward and fast.duration == slow.duration
+                                and fast.state.tobytes() == slow.state.tobytes())
+            finally:
+                self.state = saved
+            self._execute_agrees[controller] = verdict
+        return verdict
+
+    def _capsule_arrays(self) -> None:
         if self._capsules is None:
             ab = [np.asarray(p.b, float) - np.asarray(p.a, float) for p in self.puddles]
             self._capsules = (
@@ -113,6 +193,9 @@ class PuddleWorld(HiddenEnvironment):
                 np.array(ab, dtype=float).reshape(-1, 2),
                 np.array([float(v @ v) for v in ab]),
                 np.array([p.radius for p in self.puddles], dtype=float))
+
+    def _compiled_hold(self, u: np.ndarray, dt: float) -> float:
+        self._capsule_arrays()
         state, reward = puddle_hold(np.asarray(self.state, dtype=float),
                                     np.asarray(u, dtype=float), float(dt), self.substep,
                                     np.asarray(self.lo, dtype=float),
