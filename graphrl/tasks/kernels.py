@@ -4,8 +4,12 @@ Each kernel repeats, operation by operation, the float arithmetic numpy performs
 reference code in `puddle.py` / `base.py` (on this machine's numpy and OpenBLAS, checked on
 millions of random inputs, see tests/test_env_kernels.py):
 
-* ``v @ v`` / ``np.linalg.norm(v)`` of a 1-D vector is OpenBLAS ``ddot``: a forward chain
-  of fused multiply-adds, ``fma(v[i], v[i], s)`` from ``s = 0`` (`dot_fma`).
+* ``v @ v`` / ``np.linalg.norm(v)`` of a 1-D vector is OpenBLAS ``ddot``: on the machine
+  these kernels were written on, a forward chain of fused multiply-adds,
+  ``fma(v[i], v[i], s)`` from ``s = 0`` (`dot_fma2`); on the machine of 2026-12-21 the plain
+  sum of the squares. The hold uses it only for its speed, which sets the number of
+  sub-steps through a ceiling; `puddle_execute`, whose norms set the velocity, is told
+  which one numpy uses (`puddle._dot_fused`). Each is checked on first use.
 * ``(n, 2) @ (2,)`` with n >= 2 is ``dgemv``: ``fma(D[i, 0], w[0], D[i, 1] * w[1])``.
 * ``np.linalg.norm(X, axis=-1)`` is ``sqrt`` of the plain (unfused) sum of squares.
 * ``np.sum`` of a contiguous 1-D array is numpy's pairwise sum (`pairwise_sum`).
