@@ -131,9 +131,12 @@ class UniformGraphAgent:
         pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]  # a fixed order, run to run
         dist = self.prior.distance(g.positions[pairs[:, 0]], g.positions[pairs[:, 1]])
         r_hat = -dist / self.prior.v_max
-        for (i, j), r in zip(pairs.tolist(), r_hat.tolist(), strict=True):
-            g.add_edge(i, j, r, visited=False)
-            g.add_edge(j, i, r, visited=False)
+        # (i, j) then (j, i) for each pair in order: the pairs of one i, one batch
+        firsts = pairs[:, 0]
+        starts = np.flatnonzero(np.r_[True, firsts[1:] != firsts[:-1]])[: len(pairs)]
+        for a, b in zip(starts, [*starts[1:], len(pairs)][: len(starts)], strict=True):
+            g.add_edge_pairs(int(firsts[a]), pairs[a:b, 1].tolist(), r_hat[a:b],
+                             visited=False)
         # a node with no neighbour in the radius (the start, in a sparse sample) still
         # gets its nearest node, so no sampled state is cut off from the start
         for i in range(g.n_nodes):
