@@ -72,16 +72,7 @@ class EdgeArrays:
 
     def add_edge(self, u: int, v: int, cost: float, visited: bool) -> int:
         """Append edge u -> v to u's out-list and v's in-list; returns its id."""
-        e = self.n_edge_ids
-        if e == self.edge_int.shape[1]:
-            self.edge_int = _grow(self.edge_int, -1)
-        self.edge_int[_E_SRC, e] = u
-        self.edge_int[_E_DST, e] = v
-        flags = (VISITED if visited else 0) | (SRC_GOAL if self.goal[u] else 0)
-        self.edge_int[_E_OUT, e] = self._append("out", u, v, e, flags, cost)
-        self.edge_int[_E_IN, e] = self._append("in", v, u, e, flags, cost)
-        self.n_edge_ids = e + 1
-        return e
+        return self.add_edges(np.array([u]), np.array([v]), np.array([cost]), visited)
 
     def add_edges(self, us: np.ndarray, vs: np.ndarray, costs: np.ndarray,
                   visited: bool) -> int:
@@ -159,28 +150,6 @@ class EdgeArrays:
         self._used[pool] = first + size
         return first
 
-    def _append(self, pool: str, node: int, nbr: int, e: int, flags: int,
-                cost: float) -> int:
-        start, room = (OUT_START, OUT_ROOM) if pool == "out" else (IN_START, IN_ROOM)
-        ni = self.node_int
-        s, d = int(ni[start, node]), int(ni[start + 1, node])
-        if d == ni[room, node]:
-            # full: move the block to the pool's end with twice the room
-            new = self._allocate(pool, 2 * d)
-            ints, costs = self._pool(pool)
-            ints[:, new: new + d] = ints[:, s: s + d]
-            costs[new: new + d] = costs[s: s + d]
-            self.edge_int[_E_OUT if pool == "out" else _E_IN, ints[EID, new: new + d]] = (
-                np.arange(new, new + d))
-            ni[start, node], ni[room, node] = new, 2 * d
-            s = new
-        ints, costs = self._pool(pool)
-        k = s + d
-        ints[NBR, k], ints[FLAGS, k], ints[EID, k] = nbr, flags, e
-        costs[k] = cost
-        ni[start + 1, node] = d + 1
-        return k
-
     def _delete(self, pool: str, node: int, k: int) -> None:
         start = OUT_START if pool == "out" else IN_START
         ints, costs = self._pool(pool)
@@ -209,7 +178,8 @@ EDGE_OUT_SLOT = _E_OUT  # -1 once the edge is removed
 @njit(cache=True)
 def _append_slot(node_int, start, room, node, nbr, e, flag, cost, ints, costs, edge_int,
                  slot_row, used, p):
-    """`EdgeArrays._append` for pool p (0 out, 1 in), whose room the caller checked."""
+    """Append edge e (to or from nbr) to node's block in pool p (0 out, 1 in), whose room
+    the caller checked; a full block first moves to the pool's end with twice the room."""
     s = node_int[start, node]
     d = node_int[start + 1, node]
     if d == node_int[room, node]:

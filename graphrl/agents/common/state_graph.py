@@ -78,46 +78,35 @@ class StateGraph:
         return self.succ[i].get(j)
 
     def add_edge(self, i: int, j: int, reward: float, visited: bool) -> int:
-        eid = len(self.src)
-        self.src.append(i)
-        self.dst.append(j)
-        self.reward.append(float(reward))
-        self.visited.append(bool(visited))
-        self.n_visits.append(int(visited))
-        self.alive.append(True)
-        self.succ[i][j] = eid
-        self.pred[j][i] = eid
-        self.arrays.add_edge(i, j, -self.reward[eid], self.visited[eid])
-        self.n_edges += 1
-        return eid
+        return self._add_edges([i], [j], [reward], visited)[0]
 
     def add_edge_pairs(self, i: int, js: list[int], rewards: np.ndarray,
                        visited: bool) -> list[int]:
         """`add_edge(i, j, r)` then `add_edge(j, i, r)` for each j and its reward r, in
         that order (the same ids, lists and arrays), in one batch; returns the edge ids."""
-        m = 2 * len(js)
+        us = [a for j in js for a in (i, j)]
+        vs = [b for j in js for b in (j, i)]
+        return self._add_edges(us, vs, [float(r) for r in rewards for _ in (0, 1)], visited)
+
+    def _add_edges(self, us: list[int], vs: list[int], rewards: list[float],
+                   visited: bool) -> list[int]:
+        m = len(us)
         if not m:
             return []
         eid = len(self.src)
         ids = list(range(eid, eid + m))
-        others = np.asarray(js, dtype=np.int64)
-        us = np.empty(m, dtype=np.int64)
-        us[0::2], us[1::2] = i, others
-        vs = np.empty(m, dtype=np.int64)
-        vs[0::2], vs[1::2] = others, i
-        rewards = [float(r) for r in rewards for _ in (0, 1)]
-        self.src.extend(us.tolist())
-        self.dst.extend(vs.tolist())
+        rewards = [float(r) for r in rewards]
+        self.src.extend(us)
+        self.dst.extend(vs)
         self.reward.extend(rewards)
         self.visited.extend([bool(visited)] * m)
         self.n_visits.extend([int(visited)] * m)
         self.alive.extend([True] * m)
-        succ_i, pred_i = self.succ[i], self.pred[i]
-        for k, j in enumerate(js):
-            e = eid + 2 * k
-            succ_i[j] = self.pred[j][i] = e
-            self.succ[j][i] = pred_i[j] = e + 1
-        self.arrays.add_edges(us, vs, -np.asarray(rewards), bool(visited))
+        for u, v, e in zip(us, vs, ids, strict=True):
+            self.succ[u][v] = e
+            self.pred[v][u] = e
+        self.arrays.add_edges(np.array(us, dtype=np.int64), np.array(vs, dtype=np.int64),
+                              -np.array(rewards), bool(visited))
         self.n_edges += m
         return ids
 

@@ -71,8 +71,8 @@ class GraphInsertion:
         # r̂ of i -> j, also that of j -> i; (i, j) then (j, i) for each j in turn
         r_hat = -self.controller.planned_duration(g.positions[i], g.positions[js])
         edges = g.add_edge_pairs(i, js, r_hat, visited=False)
-        self.planners.edges_changed([a for j in js for a in (i, j)],
-                                    [b for j in js for b in (j, i)], visited=False)
+        self.planners.edges_changed([g.src[e] for e in edges], [g.dst[e] for e in edges],
+                                    visited=False)
         self._invalidate_exploration_nodes(x_new, theta_exp_min)
         return InsertedNode(i, edges)
 
