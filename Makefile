@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test test-fast lint bench seeds figures known-map-figure clean
+.PHONY: install run test test-fast lint bench seeds paper figures known-map-figure clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -51,7 +51,9 @@ EXP := outputs/experiments
 # is planning time); `graphrl known-map` draws their return against planning time.
 KNOWN_MAP := $(shell $(BIN)/python -c "import ompl" >/dev/null 2>&1 && echo yes)
 PLANNERS = $(if $(KNOWN_MAP),$(EXP)/known_map/$(1))
-figures: install
+# The paper's own figures (2, 3(a), 3(b), 4, 5) and their summary tables, nothing else:
+# 151 runs and the oracles (the arm's is the longest), where `figures` runs about 680.
+paper: install
 	$(if $(KNOWN_MAP),$(BIN)/graphrl train -m experiment=known_map)
 	$(BIN)/graphrl train -m experiment=fig2
 	$(BIN)/graphrl plot $(EXP)/fig2 --out outputs/figures --name fig2 \
@@ -62,6 +64,16 @@ figures: install
 	$(BIN)/graphrl train -m experiment=fig3b
 	$(BIN)/graphrl plot $(EXP)/fig3b --out outputs/figures --name fig3b \
 		--title "Maze puddle world: noise and unknown goal, 10 seeds (Fig. 3b)"
+	$(BIN)/graphrl train -m experiment=fig5
+	$(BIN)/graphrl plot $(EXP)/fig5 $(call PLANNERS,arm3) --out outputs/figures --name fig5 --statistic median \
+		--title "3-link arm, 10 seeds (Fig. 5)"
+	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
+		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
+	$(BIN)/graphrl report outputs/figures
+
+# `paper`, then our extra experiments: the classic-world counterparts, the unknown goal at
+# 2700 s, the choice of ε for Algorithm 1 as written, the ablation and the node placement
+figures: paper
 	$(BIN)/graphrl train -m experiment=fig3b_unknown_long
 	$(BIN)/graphrl plot $(EXP)/fig3b_unknown_long $(EXP)/fig3b/none_s* --out outputs/figures \
 		--name fig3b_unknown_long \
@@ -72,11 +84,6 @@ figures: install
 	$(BIN)/graphrl train -m experiment=fig3b_classic
 	$(BIN)/graphrl plot $(EXP)/fig3b_classic --out outputs/figures --name fig3b_classic \
 		--title "Classic puddle world: noise and unknown goal, 10 seeds (Fig. 3b's variants)"
-	$(BIN)/graphrl train -m experiment=fig5
-	$(BIN)/graphrl plot $(EXP)/fig5 $(call PLANNERS,arm3) --out outputs/figures --name fig5 --statistic median \
-		--title "3-link arm, 10 seeds (Fig. 5)"
-	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
-		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
 	$(BIN)/graphrl train -m experiment=graph_paper_epsilon
 	$(BIN)/graphrl plot $(EXP)/graph_paper_epsilon --out outputs/figures \
 		--name graph_paper_epsilon --statistic median \
