@@ -53,7 +53,12 @@ KNOWN_MAP := $(shell $(BIN)/python -c "import ompl" >/dev/null 2>&1 && echo yes)
 PLANNERS = $(if $(KNOWN_MAP),$(EXP)/known_map/$(1))
 # The paper's own figures (2, 3(a), 3(b), 4, 5) and their summary tables, nothing else:
 # 151 runs and the oracles (the arm's is the longest), where `figures` runs about 680.
+# The arm's oracle (minutes on one core) starts first, in the background, beside the maze
+# sweeps; Fig. 5's sweep then waits on the oracle cache's file lock and reads it (should
+# the background one fail, Fig. 5 computes it itself). Its output: outputs/oracle_arm3.log.
 paper: install
+	@mkdir -p outputs
+	$(BIN)/graphrl oracle experiment=fig5 > outputs/oracle_arm3.log 2>&1 &
 	$(if $(KNOWN_MAP),$(BIN)/graphrl train -m experiment=known_map)
 	$(BIN)/graphrl train -m experiment=fig2
 	$(BIN)/graphrl plot $(EXP)/fig2 --out outputs/figures --name fig2 \
