@@ -788,3 +788,21 @@ def test_exploration_edge_tests_compiled_as_read_from_the_graph_s_lists(compose_
         shortcuts += len(want)
     assert 0 < stale < checked  # both kinds seen
     assert shortcuts > 0
+
+
+def test_gp_variance_is_the_prediction_s_variance_without_v_hat(compose_cfg, puddle_task,
+                                                                 monkeypatch) -> None:
+    """The invalidation of exploration nodes (§4.6) reads only var_σ: `gp_variance` gives
+    the full prediction's variance bit for bit and never asks the prior for V̂."""
+    agent = new_agent(compose_cfg, puddle_task)
+    rng = np.random.default_rng(3)
+    for x in rng.uniform(0.05, 0.95, size=(40, 2)):
+        agent.insert_new_node(x, came_from=0)
+    pts = rng.uniform(0, 1, size=(300, 2))
+    full = agent.scorer.gp_predict(pts).var
+    asked = []
+    optimistic = agent.scorer.prior.optimistic_value
+    monkeypatch.setattr(agent.scorer, "prior", dataclasses.replace(
+        agent.scorer.prior, optimistic_value=lambda p: asked.append(len(p)) or optimistic(p)))
+    assert agent.scorer.gp_variance(pts).tobytes() == full.tobytes()
+    assert asked == []

@@ -178,6 +178,12 @@ class ExplorationScorer:
         return local_gp(points, train_x, train_y, v_hat, prior_train, self.beta,
                         self.gp_noise)
 
+    def gp_variance(self, points: np.ndarray) -> np.ndarray:
+        """The GP's posterior variance alone. It does not depend on the prior mean V̂ at the
+        points (only the mean does), so V̂ is not computed: on the arm each V̂ is a query of
+        the goal's inverse-kinematics sample."""
+        return self.gp_predict(points, np.zeros(len(points))).var
+
     def exploration_score(self, candidates: np.ndarray, parent: int) -> Score:
         """Line 7: σ(x̃) and var_σ(x̃) of candidates created at node `parent`."""
         return self.score(candidates, np.full(len(candidates), parent))

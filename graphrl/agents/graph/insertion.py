@@ -82,7 +82,7 @@ class GraphInsertion:
         near = q.node_items_near(x_new, INVALIDATION_RADIUS * self.beta)
         if not len(near):
             return
-        var = self.scorer.gp_predict(q.pos[near]).var
+        var = self.scorer.gp_variance(q.pos[near])
         q.deactivate(near[var <= theta_exp_min])
 
     def update_edge(self, x: int, y: int, reward: float) -> None:
