@@ -127,3 +127,34 @@ def test_edge_pairs_are_the_same_as_adding_them_one_by_one() -> None:
     assert [list(d.items()) for d in one.pred] == [list(d.items()) for d in batch.pred]
     assert one.n_edges == batch.n_edges
     _same_arrays(one.arrays, batch.arrays)
+
+
+def test_removing_a_node_s_edges_in_one_batch_is_removing_them_one_by_one() -> None:
+    """`StateGraph.remove_edges` (one compiled call) against `remove_edge` per edge, in the
+    same order: the same dicts, lists and pool slots, and lists that still follow the dicts."""
+    import numpy as np
+
+    from graphrl.agents.common.state_graph import StateGraph
+
+    rng = np.random.default_rng(1)
+    one, batch = StateGraph(2, capacity=2), StateGraph(2, capacity=2)
+    for i in range(30):
+        x = rng.uniform(size=2)
+        for g in (one, batch):
+            g.add_node(x, False)
+            js = list(range(max(0, i - 6), i))
+            g.add_edge_pairs(i, js, -np.ones(len(js)), visited=False)
+    for _ in range(12):
+        i = int(rng.integers(30))
+        succ = list(one.succ[i])
+        js = [int(j) for j in rng.permutation(succ)[: int(rng.integers(0, len(succ) + 1))]]
+        for j in js:
+            one.remove_edge(i, j)
+        batch.remove_edges(i, js)
+        assert [list(d.items()) for d in one.succ] == [list(d.items()) for d in batch.succ]
+        assert [list(d.items()) for d in one.pred] == [list(d.items()) for d in batch.pred]
+        assert list(one.alive) == list(batch.alive) and one.n_edges == batch.n_edges
+        _same_arrays(one.arrays, batch.arrays)
+        for u in range(30):
+            assert [nbr for nbr, _, _ in block(batch.arrays, u, "out")] == list(batch.succ[u])
+            assert [nbr for nbr, _, _ in block(batch.arrays, u, "in")] == list(batch.pred[u])

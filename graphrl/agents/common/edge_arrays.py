@@ -101,10 +101,12 @@ class EdgeArrays:
         return e0
 
     def remove_edge(self, e: int) -> None:
-        ei = self.edge_int
-        self._delete("out", int(ei[_E_SRC, e]), int(ei[_E_OUT, e]))
-        self._delete("in", int(ei[_E_DST, e]), int(ei[_E_IN, e]))
-        ei[_E_OUT, e] = ei[_E_IN, e] = -1
+        self.remove_edges(np.array([e], dtype=np.int64))
+
+    def remove_edges(self, edges: np.ndarray) -> None:
+        """Remove live edges, one after another in the given order (one compiled call)."""
+        _remove_edges(np.asarray(edges, dtype=np.int64), self.node_int, self.out_int,
+                      self.out_cost, self.in_int, self.in_cost, self.edge_int)
 
     def set_cost(self, e: int, cost: float) -> None:
         self.out_cost[self.edge_int[_E_OUT, e]] = cost
@@ -150,11 +152,19 @@ class EdgeArrays:
         self._used[pool] = first + size
         return first
 
-    def _delete(self, pool: str, node: int, k: int) -> None:
-        start = OUT_START if pool == "out" else IN_START
-        ints, costs = self._pool(pool)
-        _delete_slot(self.node_int, start, node, k, ints, costs, self.edge_int,
-                     _E_OUT if pool == "out" else _E_IN)
+
+@njit(cache=True)
+def _remove_edges(edges, node_int, out_int, out_cost, in_int, in_cost, edge_int):
+    """Each edge's slot leaves its source's out-block and its end's in-block; its slot
+    numbers become -1 (removed)."""
+    for t in range(edges.shape[0]):
+        e = edges[t]
+        _delete_slot(node_int, OUT_START, edge_int[_E_SRC, e], edge_int[_E_OUT, e], out_int,
+                     out_cost, edge_int, _E_OUT)
+        _delete_slot(node_int, IN_START, edge_int[_E_DST, e], edge_int[_E_IN, e], in_int,
+                     in_cost, edge_int, _E_IN)
+        edge_int[_E_OUT, e] = -1
+        edge_int[_E_IN, e] = -1
 
 
 @njit(cache=True)

@@ -111,11 +111,17 @@ class StateGraph:
         return ids
 
     def remove_edge(self, i: int, j: int) -> None:
-        eid = self.succ[i].pop(j)
-        del self.pred[j][i]
-        self.arrays.remove_edge(eid)
-        self.alive[eid] = False
-        self.n_edges -= 1
+        self.remove_edges(i, [j])
+
+    def remove_edges(self, i: int, js: list[int]) -> None:
+        """Remove the edges i -> j for each j in turn (the arrays' part in one call)."""
+        eids = [self.succ[i].pop(j) for j in js]
+        for j in js:
+            del self.pred[j][i]
+        self.arrays.remove_edges(np.array(eids, dtype=np.int64))
+        for e in eids:
+            self.alive[e] = False
+        self.n_edges -= len(eids)
 
     def observe_edge(self, eid: int, reward: float) -> None:
         """update_edge: replace the optimistic estimate by the running mean of observations."""

@@ -94,10 +94,10 @@ class BlockedCones:
         out = g.arrays.edges_of(x, "out")
         untried = g.arrays.dst[out[~g.arrays.out_visited(out)]].tolist()
         if untried:
-            for j in np.array(untried)[self.in_cone(here, g.positions[untried])]:
-                g.remove_edge(x, int(j))
-                self.planners.edge_changed(x, int(j), False)
-                self.pruned += 1
+            dead_ends = np.array(untried)[self.in_cone(here, g.positions[untried])].tolist()
+            g.remove_edges(x, dead_ends)
+            self.planners.edges_changed([x] * len(dead_ends), dead_ends, visited=False)
+            self.pruned += len(dead_ends)
 
 
 class DeadEndVariance:
