@@ -59,3 +59,27 @@ def test_no_compaction_while_most_items_live(monkeypatch):
     n = q.n
     q.compact()
     assert q.n == n
+
+
+def test_a_batch_of_exploration_edges_is_inserting_them_one_by_one():
+    """`insert_exploration_edges` against `insert_exploration_edge` per edge in turn (parents
+    repeated and interleaved, the arrays growing on the way): the same items, each parent's
+    list in the same order, the dict's keys in the same order, the same changed parents."""
+    rng = np.random.default_rng(5)
+    one, batch = ExplorationQueue(dim=2, capacity=4), ExplorationQueue(dim=2, capacity=4)
+    for step in range(20):
+        for q in (one, batch):
+            q.insert_exploration_node(step % 3, np.full((2, 2), step / 20), np.ones(2),
+                                      np.zeros(2))
+        m = int(rng.integers(0, 9))
+        edges = np.arange(100 * step, 100 * step + m)
+        parents = rng.integers(0, 6, size=m)
+        ends, sigma, exit_value = rng.uniform(size=(m, 2)), rng.normal(size=m), rng.normal(size=m)
+        ids = [one.insert_exploration_edge(int(e), int(p), end, float(s), float(x))
+               for e, p, end, s, x in zip(edges, parents, ends, sigma, exit_value, strict=True)]
+        got = batch.insert_exploration_edges(edges, parents, ends, sigma, exit_value)
+        assert got.tolist() == [int(i[0]) for i in ids]
+        assert _state(one) == _state(batch)
+        assert list(one.by_parent) == list(batch.by_parent)
+        assert all(one.by_parent[p].tolist() == batch.by_parent[p].tolist() for p in one.by_parent)
+        assert one.take_changed() == batch.take_changed()

@@ -122,8 +122,8 @@ class GraphInsertion:
         found, sigma, exit_value = _exploration_edges(
             np.asarray(edges, dtype=np.int64), a.edge_int, a.out_int, a.out_cost, a.goal,
             -self.planners.C.costs(), -self.planners.V.costs(), self.goal_ends_exploration)
-        for e, s, x in zip(found.tolist(), sigma.tolist(), exit_value.tolist(), strict=True):
-            self.queue.insert_exploration_edge(e, g.src[e], g.positions[g.dst[e]], s, x)
+        self.queue.insert_exploration_edges(found, a.src[found], g.positions[a.dst[found]],
+                                            sigma, exit_value)
 
     def stale_exploration_edges(self, items: np.ndarray) -> np.ndarray:
         """Exploration edges already traversed, deleted, or no longer a shortcut."""

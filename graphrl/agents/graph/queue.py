@@ -89,36 +89,50 @@ class ExplorationQueue:
         pos[: self.n] = self.pos[: self.n]
         self.pos = pos
 
-    def _push(self, kind: int, parent: int, pos: np.ndarray, sigma: np.ndarray,
+    def _push(self, kind: int, parents: np.ndarray, pos: np.ndarray, sigma: np.ndarray,
               exit_value: np.ndarray, edge: np.ndarray | None = None) -> np.ndarray:
+        """Append items (ids in the given order); each parent's list gains its ids in order."""
         m = len(sigma)
         if not m:
             return np.zeros(0, dtype=np.int64)
         self._grow(m)
         ids = np.arange(self.n, self.n + m, dtype=np.int64)
+        parents = np.asarray(parents, dtype=np.int64)
         self.kind[ids] = kind
-        self.parent[ids] = parent
+        self.parent[ids] = parents
         self.pos[ids] = pos
         self.sigma[ids] = sigma
         self.exit_value[ids] = exit_value
         self.edge[ids] = -1 if edge is None else edge
         self.active[ids] = True
-        old = self.by_parent.get(parent)
-        self.by_parent[parent] = ids if old is None else np.concatenate([old, ids])
+        if m == 1 or (parents == parents[0]).all():
+            groups = [(int(parents[0]), ids)]
+        else:  # the parents in order of first appearance, as one push after another would
+            keys, first = np.unique(parents, return_index=True)
+            groups = [(int(p), ids[parents == p]) for p in keys[np.argsort(first)]]
+        for parent, own in groups:
+            old = self.by_parent.get(parent)
+            self.by_parent[parent] = own if old is None else np.concatenate([old, own])
         self.n += m
-        self.changed.add(parent)
+        self.changed.update(parents.tolist())
         return ids
 
     def insert_exploration_node(self, parent: int, candidates: np.ndarray, sigma: np.ndarray,
                                 exit_value: np.ndarray) -> np.ndarray:
         """Line 9: put the candidates x̃ (created at `parent`) on Q with their scores σ."""
-        return self._push(NODE, parent, candidates, sigma, exit_value)
+        return self._push(NODE, np.full(len(sigma), parent), candidates, sigma, exit_value)
 
     def insert_exploration_edge(self, edge: int, parent: int, end: np.ndarray, sigma: float,
                                 exit_value: float) -> np.ndarray:
         """§4.6: put the untried edge `edge` (parent -> end) on Q as an exploration edge."""
-        return self._push(EDGE, parent, end[None], np.array([sigma]), np.array([exit_value]),
-                          edge=np.array([edge]))
+        return self.insert_exploration_edges(np.array([edge]), np.array([parent]), end[None],
+                                             np.array([sigma]), np.array([exit_value]))
+
+    def insert_exploration_edges(self, edges: np.ndarray, parents: np.ndarray,
+                                 ends: np.ndarray, sigma: np.ndarray,
+                                 exit_value: np.ndarray) -> np.ndarray:
+        """`insert_exploration_edge` for each edge in turn, in one batch."""
+        return self._push(EDGE, parents, ends, sigma, exit_value, edge=edges)
 
     def deactivate(self, ids: np.ndarray) -> None:
         """Drop items from Q (consumed, invalidated or pruned); their parents' exits change."""
