@@ -278,6 +278,58 @@ def test_lazy_planner_reads_the_same_values(cost: st.SearchStrategy, data) -> No
     check_best_successor(lazy)
 
 
+def _first_best(values: np.ndarray, moving: np.ndarray) -> int | None:
+    """The first option of largest finite value among the moving ones."""
+    ok = np.flatnonzero(moving & np.isfinite(values))
+    return None if not len(ok) else int(ok[np.argmax(values[ok])])
+
+
+@pytest.mark.parametrize("cost", [EDGE_COST, TIE_COST], ids=["random", "zeros_and_ties"])
+@settings(max_examples=150, deadline=None)
+@given(data=st.data())
+def test_best_option_is_the_choice_from_settled_values(cost: st.SearchStrategy,
+                                                       data) -> None:
+    """`best_option` sweeps only until line 13's choice is decided: the choice is the one
+    the fully settled values give (ties to the first option), and every value read later
+    is still an eager planner's."""
+    lazy = Graph(lazy=True)
+    for _ in range(data.draw(st.integers(1, 12))):
+        lazy.add_node()
+    for _ in range(data.draw(st.integers(1, 25))):
+        for _ in range(data.draw(st.integers(1, 3))):
+            apply_random_change(data, lazy, cost)
+        lazy.planner.replan()
+        ends = np.array(data.draw(st.lists(st.integers(0, lazy.n - 1), max_size=6,
+                                           unique=True)), dtype=np.int64)
+        ends_cost = np.array([data.draw(cost) for _ in ends], dtype=float)
+        item_value = np.array(data.draw(st.lists(st.sampled_from(
+            [-3.0, -1.0, -0.5, 0.0, -math.inf]), max_size=3)), dtype=float)
+        moving = np.array([data.draw(st.booleans()) for _ in range(len(ends) +
+                                                                   len(item_value))],
+                          dtype=bool)
+        got = lazy.planner.best_option(ends, ends_cost, item_value, moving)
+        settled = np.concatenate([-ends_cost + -_eager_costs(lazy)[ends], item_value])
+        assert got == _first_best(settled, moving)
+    np.testing.assert_array_equal(lazy.planner.costs(), _eager_costs(lazy))
+
+
+def test_best_option_stops_before_the_far_ends() -> None:
+    graph = Graph(lazy=True)
+    for i in range(200):
+        graph.add_node()
+        if i:
+            graph.set_edge(i, i - 1, 1.0)
+    graph.set_exit(0, 0.0)
+    p = graph.planner
+    p.replan()
+    # options to nodes 2 and 150 (cost 1 each): node 2 wins long before 150 is settled
+    best = p.best_option(np.array([150, 2]), np.array([1.0, 1.0]), np.zeros(0),
+                         np.ones(2, dtype=bool))
+    assert best == 1
+    assert p.n_backups <= 5
+    np.testing.assert_array_equal(p.costs(), np.arange(200, dtype=float))
+
+
 def _eager_costs(graph: Graph) -> np.ndarray:
     """An eager planner fed the graph as it is now, in one batch."""
     eager = Graph()

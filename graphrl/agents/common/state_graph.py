@@ -47,6 +47,8 @@ class StateGraph:
         self.n_nodes = 0
         self.positions: np.ndarray = self._pos[:0]
         self.in_goal: list[bool] = []
+        # the goal nodes' ids, ascending: the best return is read at them every step
+        self.goal_ids = np.zeros(0, dtype=np.int64)
         self.succ: list[dict[int, int]] = []  # node -> {successor: edge id}
         self.pred: list[dict[int, int]] = []  # node -> {predecessor: edge id}
         # the same adjacency in arrays, edge ids shared: what the planners walk
@@ -68,6 +70,8 @@ class StateGraph:
         # the nodes' coordinates, a view kept current here: read a dozen times a step
         self.positions = self._pos[: self.n_nodes]
         self.in_goal.append(bool(in_goal))
+        if in_goal:
+            self.goal_ids = np.append(self.goal_ids, self.n_nodes - 1)
         self.succ.append({})
         self.pred.append({})
         self.arrays.add_node(bool(in_goal))

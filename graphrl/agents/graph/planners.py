@@ -19,7 +19,7 @@ import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.planning import PrioritizedSweeping
-from graphrl.agents.graph.queue import NODE, ExplorationQueue
+from graphrl.agents.graph.queue import ExplorationQueue
 
 
 class GraphPlanners:
@@ -66,10 +66,9 @@ class GraphPlanners:
 
     def set_exits(self, queue: ExplorationQueue) -> None:
         """Re-set the exits of V and V^exp at the nodes whose items in Q changed."""
-        is_node = queue.kind[: queue.n] == NODE  # read at item ids only, all below n
         for p in queue.take_changed():
             goal = 0.0 if self.graph.in_goal[p] else None
-            best_node, best_exp = queue.best_exits(p, (is_node, queue.in_targets))
+            best_node, best_exp = queue.planner_exits(p)
             self.V.set_exit(p, goal if goal is not None else _cost(best_node))
             # §4.4: V^exp has *only* the targets within θσ of σ_max as terminals
             self.V_exp.set_exit(p, _cost(best_exp))
@@ -86,6 +85,11 @@ class GraphPlanners:
     def value_exp_at(self, nodes) -> np.ndarray:
         """V^exp at the given nodes (its lazy planner sweeps only as far as they need)."""
         return -self.V_exp.costs_at(nodes)
+
+    def best_exp_option(self, ends: np.ndarray, ends_cost: np.ndarray,
+                        item_value: np.ndarray, moving: np.ndarray) -> int | None:
+        """Line 13 on V^exp: see `PrioritizedSweeping.best_option`."""
+        return self.V_exp.best_option(ends, ends_cost, item_value, moving)
 
     def path_value(self, nodes) -> np.ndarray:
         """c(x^S, x): return of the best path from the start over visited edges."""
@@ -128,8 +132,8 @@ class GraphPlanners:
         """The best return found so far: c(x^S, ·) at a goal node (-inf before the first)."""
         if path_value is None:
             path_value = self.path_value(slice(None))
-        goals = np.flatnonzero(self.graph.arrays.goal[: self.graph.n_nodes])
-        return float(np.max(path_value[goals])) if len(goals) else -np.inf
+        goals = self.graph.goal_ids
+        return float(path_value[goals].max()) if len(goals) else -np.inf
 
     def replan_values(self) -> None:
         """C and V only: what the exploration-edge test of §4.6 reads after insert_new_node."""
@@ -154,7 +158,7 @@ class GraphPlanners:
     def _best_path(self) -> np.ndarray:
         g = self.graph
         c = self.C.costs()
-        goals = np.flatnonzero(g.arrays.goal[: g.n_nodes])
+        goals = g.goal_ids
         goals = goals[np.isfinite(c[goals])]
         if not len(goals):
             return np.zeros(0, dtype=np.int64)

@@ -181,6 +181,22 @@ class PrioritizedSweeping:
             self._settle(nodes)
         return self._fs[k.F_G, nodes]
 
+    def best_option(self, ends: np.ndarray, ends_cost: np.ndarray, item_value: np.ndarray,
+                    moving: np.ndarray) -> int | None:
+        """Line 13's choice from this planner's values: the first option of largest finite
+        value among those ``moving``, where option i < len(ends) is an edge to ``ends[i]``
+        valued (-cost) + (-g(end)) and the rest are items of known value. A lazy planner
+        sweeps only until the answer is decided, which is often well before every end
+        holds its final g (`sweep_kernels.sweep_best`); None if no option qualifies."""
+        self._absorb()
+        best, pops, self._size = k.sweep_best(
+            self._fs, self._hs, self._heap, self._size, self.graph.node_int, *self._succ(),
+            *self._pred(), self.mask, self.want, np.asarray(ends, dtype=np.int64),
+            np.asarray(ends_cost, dtype=float), np.asarray(item_value, dtype=float),
+            np.asarray(moving, dtype=np.bool_))
+        self.n_backups += pops
+        return None if best < 0 else int(best)
+
     def best_successor(self, node: int) -> tuple[int | None, float]:
         """Greedy choice at ``node``: ``(v, c + g(v))`` or ``(None, exit)`` if stopping is best.
 

@@ -214,6 +214,19 @@ class ExplorationQueue:
         d2 = np.sum((self.pos[ids] - x) ** 2, axis=1)
         return ids[d2 <= radius * radius]
 
+    def planner_exits(self, parent: int) -> tuple[float | None, float | None]:
+        """The parent's best exit values for the planners: among its exploration nodes (V)
+        and among its θσ targets (V^exp); None where it has none. The same values as
+        `best_exits(parent, (kind == NODE, in_targets))`, in one compiled pass."""
+        ids = self.by_parent.get(parent)
+        if ids is None:
+            return None, None
+        live, node_exit, has_node, target_exit, has_target = _planner_exits(
+            ids, self.active, self.kind, self.in_targets, self.exit_value)
+        self.by_parent[parent] = live  # prune consumed items as we go
+        return (float(node_exit) if has_node else None,
+                float(target_exit) if has_target else None)
+
     def best_exit(self, parent: int, mask: np.ndarray | None = None) -> float | None:
         """Best exit value among the parent's active items (optionally within `mask`)."""
         return self.best_exits(parent, (mask,))[0]
@@ -280,3 +293,27 @@ def _set_targets(targets, in_targets, parent, n: int):
             m += 1
             in_targets[i] = targets[i]
     return out[:m]
+
+
+@njit(cache=True)
+def _planner_exits(ids, active, kind, in_targets, exit_value):
+    """The active ones of ``ids`` and the largest exit value among those that are
+    exploration nodes and among those that are targets (a NaN wins, as in numpy's argmax:
+    the first NaN is the maximum), with whether each set is non-empty."""
+    live = np.empty(len(ids), dtype=np.int64)
+    m = 0
+    best_node, best_target = -np.inf, -np.inf
+    has_node, has_target = False, False
+    for j in range(len(ids)):
+        i = ids[j]
+        if not active[i]:
+            continue
+        live[m] = i
+        m += 1
+        v = exit_value[i]
+        if kind[i] == NODE and not (has_node and (best_node != best_node or v <= best_node)):
+            best_node, has_node = v, True
+        if in_targets[i] and not (has_target and (best_target != best_target
+                                                 or v <= best_target)):
+            best_target, has_target = v, True
+    return live[:m], best_node, has_node, best_target, has_target

@@ -56,16 +56,19 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
                   sample_new_node: Callable[[int], np.ndarray]) -> Action:
     """ε-greedy on V^exp over real out-edges and the exploration targets rooted at x."""
     g, q = graph, queue
-    # V^exp is read only here, at x's successors: its planner sweeps only as far as they need
-    options = _edge_options(x, g, planners.value_exp_at)
+    ends, cost = g.arrays.out_list(x)
     items = q.live_items(x)
     items = items[q.in_targets[items]]
-    if len(items):
-        # an exploration node's option has no destination node; an edge's, the edge's end
-        options = Options(np.concatenate([options.value, q.exit_value[items]]),
-                          np.concatenate([options.node, q.item_ends(items, g.arrays.dst)]),
-                          np.concatenate([options.item, items]))
+    # an exploration node's option has no destination node; an edge's, the edge's end
+    nodes = np.concatenate([ends, q.item_ends(items, g.arrays.dst)])
+    item_ids = np.concatenate([np.full(len(ends), -1, dtype=np.int64), items])
     delta = prior.controller.delta
+
+    def exp_options() -> Options:
+        # V^exp is read only here, at x's successors: its planner sweeps only as far as
+        # they need
+        return Options(np.concatenate([-cost + planners.value_exp_at(ends),
+                                       q.exit_value[items]]), nodes, item_ids)
 
     def target(o: Options, i: int) -> np.ndarray:
         # an exploration node's own position, else the position of the destination node
@@ -77,13 +80,23 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
         return (math.isfinite(o.value[i])
                 and float(prior.distance(target(o, i), state)) > delta)
 
+    compiled = type(prior).distance is Prior.distance  # the plain metric: compiled tests
+    state = np.asarray(state, dtype=float)
+
     def best_moving(o: Options) -> int | None:
-        if type(prior).distance is Prior.distance:  # the plain metric: compiled
-            return _best_moving_compiled(o, q.pos, g.positions,
-                                         np.asarray(state, dtype=float), delta)
+        if compiled:
+            return _best_moving_compiled(o, q.pos, g.positions, state, delta)
         return _best_moving(o, moves)
 
-    best = best_moving(options)
+    options: Options | None = None
+    if compiled:
+        # the same choice as best_moving(exp_options()), with V^exp swept only until the
+        # choice is decided
+        moving = _moving(nodes, item_ids, q.pos, g.positions, state, float(delta))
+        best = planners.best_exp_option(ends, cost, q.exit_value[items], moving)
+    else:
+        options = exp_options()
+        best = best_moving(options)
     if best is None:
         # no exploration target is reachable: follow the task policy instead
         options = _edge_options(x, g, planners.value)
@@ -94,8 +107,11 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
         t = cand[0] if len(cand) else prior.start
         return Action(np.asarray(t, dtype=float))
     if rng.uniform() < epsilon:
+        options = exp_options() if options is None else options
         finite = [i for i in range(len(options.value)) if moves(options, i)]
         best = finite[int(rng.integers(len(finite)))]
+    if options is None:
+        options = Options(np.zeros(0), nodes, item_ids)  # only the choice's target is read
     node, item = int(options.node[best]), int(options.item[best])
     return Action(target(options, best), node=None if node < 0 else node,
                   item=None if item < 0 else item)
@@ -111,6 +127,26 @@ def _best_moving_compiled(options: Options, item_pos: np.ndarray, positions: np.
 
 
 @njit(cache=True)
+def _moves(i, node, item, item_pos, positions, state, delta) -> bool:
+    # option i's target farther than δ from the state, by the Euclidean metric summed
+    # coordinate by coordinate, as row_norms sums it
+    s = 0.0
+    for c in range(len(state)):
+        d = (item_pos[item[i], c] if node[i] < 0 else positions[node[i], c]) - state[c]
+        s = d * d if c == 0 else s + d * d
+    return np.sqrt(s) > delta
+
+
+@njit(cache=True)
+def _moving(node, item, item_pos, positions, state, delta):
+    """Whether each option's target is farther than δ from the state (`_moves`)."""
+    out = np.empty(len(node), dtype=np.bool_)
+    for i in range(len(node)):
+        out[i] = _moves(i, node, item, item_pos, positions, state, delta)
+    return out
+
+
+@njit(cache=True)
 def _best_moving_kernel(value, node, item, item_pos, positions, state, delta):
     v = np.empty(len(value))
     for i in range(len(value)):
@@ -119,11 +155,7 @@ def _best_moving_kernel(value, node, item, item_pos, positions, state, delta):
         i = np.argmax(v)  # the first of equal values, as numpy's
         if v[i] == -np.inf:
             return -1
-        s = 0.0
-        for c in range(len(state)):
-            d = (item_pos[item[i], c] if node[i] < 0 else positions[node[i], c]) - state[c]
-            s = d * d if c == 0 else s + d * d  # coordinate by coordinate, as row_norms
-        if np.sqrt(s) > delta:
+        if _moves(i, node, item, item_pos, positions, state, delta):
             return i
         v[i] = -np.inf
     return -1

@@ -210,6 +210,54 @@ def _bound(queries, fs, hs):
 
 
 @njit(cache=True)
+def _backup(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost, p_start,
+            mask, want):
+    """Pop the smallest key and back it up; returns (the node popped, the new heap size)."""
+    u = heap[0]
+    size = _remove(heap, size, u, fs, hs)
+    old_gc, old_gh = fs[F_G, u], hs[H_G, u]
+    first = node_int[p_start, u]
+    last = first + node_int[p_start + 1, u]
+    if _less(fs[F_RHS, u], hs[H_RHS, u], old_gc, old_gh):
+        # overconsistent: rhs is final (a Dijkstra step); a predecessor's rhs can
+        # only fall to c + g(u), no rescan needed ...
+        gc, gh = fs[F_RHS, u], hs[H_RHS, u]
+        fs[F_G, u], hs[H_G, u] = gc, gh
+        for k in range(first, last):
+            if (p_int[FLAGS, k] & mask) == want:
+                p = p_int[NBR, k]
+                s = p_cost[k] + gc
+                if _less(s, gh + 1, fs[F_RHS, p], hs[H_RHS, p]):
+                    fs[F_RHS, p], hs[H_RHS, p] = s, gh + 1
+                    size = _requeue(p, fs, hs, heap, size)
+                elif (fs[F_RHS, p] == p_cost[k] + old_gc
+                      and hs[H_RHS, p] == old_gh + 1):
+                    # ... except in float rounding: a lower g(u) with more hops can
+                    # give the same sum c + g(u), so c + g(u) with its hops is *above*
+                    # the rhs that rested on u's old g. That rhs no longer exists;
+                    # kept, a later raise of g(u) would not recognise p as resting on
+                    # u (the test below) and p would keep a cost too low
+                    _, fs[F_RHS, p], hs[H_RHS, p] = lookahead(
+                        p, fs, hs, node_int, s_int, s_cost, s_start, mask, want)
+                    size = _requeue(p, fs, hs, heap, size)
+    else:
+        # underconsistent: the old g lost its support; raise it to inf, re-evaluate u
+        # and the predecessors whose rhs rested on u
+        fs[F_G, u], hs[H_G, u] = np.inf, 0
+        _, fs[F_RHS, u], hs[H_RHS, u] = lookahead(u, fs, hs, node_int, s_int, s_cost,
+                                                  s_start, mask, want)
+        size = _requeue(u, fs, hs, heap, size)
+        for k in range(first, last):
+            if (p_int[FLAGS, k] & mask) == want:
+                p = p_int[NBR, k]
+                if fs[F_RHS, p] == p_cost[k] + old_gc and hs[H_RHS, p] == old_gh + 1:
+                    _, fs[F_RHS, p], hs[H_RHS, p] = lookahead(
+                        p, fs, hs, node_int, s_int, s_cost, s_start, mask, want)
+                    size = _requeue(p, fs, hs, heap, size)
+    return u, size
+
+
+@njit(cache=True)
 def sweep(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost, p_start,
           mask, want, queries):
     """Pop the smallest key until the ``queries`` are settled (all nodes if empty).
@@ -226,49 +274,65 @@ def sweep(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost, p
         if not full and not _less(fs[F_Q, u], hs[H_Q, u], bc, bh):
             if settled(queries, fs, hs, heap, size):
                 break
-        size = _remove(heap, size, u, fs, hs)
+        u, size = _backup(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int,
+                          p_cost, p_start, mask, want)
         pops += 1
-        old_gc, old_gh = fs[F_G, u], hs[H_G, u]
-        first = node_int[p_start, u]
-        last = first + node_int[p_start + 1, u]
-        if _less(fs[F_RHS, u], hs[H_RHS, u], old_gc, old_gh):
-            # overconsistent: rhs is final (a Dijkstra step); a predecessor's rhs can
-            # only fall to c + g(u), no rescan needed ...
-            gc, gh = fs[F_RHS, u], hs[H_RHS, u]
-            fs[F_G, u], hs[H_G, u] = gc, gh
-            for k in range(first, last):
-                if (p_int[FLAGS, k] & mask) == want:
-                    p = p_int[NBR, k]
-                    s = p_cost[k] + gc
-                    if _less(s, gh + 1, fs[F_RHS, p], hs[H_RHS, p]):
-                        fs[F_RHS, p], hs[H_RHS, p] = s, gh + 1
-                        size = _requeue(p, fs, hs, heap, size)
-                    elif (fs[F_RHS, p] == p_cost[k] + old_gc
-                          and hs[H_RHS, p] == old_gh + 1):
-                        # ... except in float rounding: a lower g(u) with more hops can
-                        # give the same sum c + g(u), so c + g(u) with its hops is *above*
-                        # the rhs that rested on u's old g. That rhs no longer exists;
-                        # kept, a later raise of g(u) would not recognise p as resting on
-                        # u (the test below) and p would keep a cost too low
-                        _, fs[F_RHS, p], hs[H_RHS, p] = lookahead(
-                            p, fs, hs, node_int, s_int, s_cost, s_start, mask, want)
-                        size = _requeue(p, fs, hs, heap, size)
-        else:
-            # underconsistent: the old g lost its support; raise it to inf, re-evaluate u
-            # and the predecessors whose rhs rested on u
-            fs[F_G, u], hs[H_G, u] = np.inf, 0
-            _, fs[F_RHS, u], hs[H_RHS, u] = lookahead(u, fs, hs, node_int, s_int, s_cost,
-                                                      s_start, mask, want)
-            size = _requeue(u, fs, hs, heap, size)
-            for k in range(first, last):
-                if (p_int[FLAGS, k] & mask) == want:
-                    p = p_int[NBR, k]
-                    if fs[F_RHS, p] == p_cost[k] + old_gc and hs[H_RHS, p] == old_gh + 1:
-                        _, fs[F_RHS, p], hs[H_RHS, p] = lookahead(
-                            p, fs, hs, node_int, s_int, s_cost, s_start, mask, want)
-                        size = _requeue(p, fs, hs, heap, size)
         if hs[H_MARK, u]:
             bc, bh = _bound(queries, fs, hs)  # a query's g moved: so may the bound
     for i in range(queries.shape[0]):
         hs[H_MARK, queries[i]] = 0
     return pops, size
+
+
+@njit(cache=True)
+def sweep_best(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int, p_cost,
+               p_start, mask, want, ends, ends_cost, item_value, moving):
+    """Pop the smallest key until the best option of line 13 is decided, not every value.
+
+    The options are an edge to each of ``ends`` (cost ``ends_cost``), valued
+    (-cost) + (-g(end)), then items of known value ``item_value``; only those with
+    ``moving`` count. The best is the first option of largest finite value, as
+    `selection._best_moving` finds it from the settled values. A node not settled (see
+    `settled`) ends with g >= the top key K, so its option ends <= (-cost) + (-K) (float
+    sums are monotone): once no such bound can beat, or tie from an earlier place, the
+    best known option, more pops cannot change the answer. Returns (best or -1, pops,
+    new heap size).
+    """
+    n_edges = ends.shape[0]
+    best_item, item_best = -1, -np.inf
+    for j in range(item_value.shape[0]):
+        v = item_value[j]
+        if moving[n_edges + j] and np.isfinite(v) and (best_item < 0 or v > item_best):
+            best_item, item_best = n_edges + j, v
+    pops = 0
+    while True:
+        if size:
+            top = heap[0]
+            kc, kh = fs[F_Q, top], hs[H_Q, top]
+        else:
+            kc, kh = np.inf, 0
+        best, best_v = -1, -np.inf
+        for i in range(n_edges):  # the settled edge options, then the items (all known)
+            u = ends[i]
+            if (moving[i] and (size == 0 or (hs[H_POS, u] < 0
+                                             and not _less(kc, kh, fs[F_G, u], hs[H_G, u])))):
+                v = (-ends_cost[i]) + (-fs[F_G, u])
+                if np.isfinite(v) and (best < 0 or v > best_v):
+                    best, best_v = i, v
+        if best_item >= 0 and (best < 0 or item_best > best_v):
+            best, best_v = best_item, item_best
+        decided = True
+        if size:
+            for i in range(n_edges):
+                u = ends[i]
+                if moving[i] and (hs[H_POS, u] >= 0 or _less(kc, kh, fs[F_G, u], hs[H_G, u])):
+                    bound = (-ends_cost[i]) + (-kc)
+                    if np.isfinite(bound) and (best < 0 or bound > best_v
+                                               or (bound == best_v and i < best)):
+                        decided = False
+                        break
+        if decided:
+            return best, pops, size
+        _, size = _backup(fs, hs, heap, size, node_int, s_int, s_cost, s_start, p_int,
+                          p_cost, p_start, mask, want)
+        pops += 1
