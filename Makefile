@@ -12,7 +12,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
+# the app's bytecode, compiled once here: where PYTHONDONTWRITEBYTECODE is set (as on this
+# project's machines and in many containers) no run writes it, and every run would
+# otherwise compile each module from source again (about 0.3 s of a run's start)
 install: $(STAMP)
+	@$(BIN)/python -m compileall -q graphrl
 
 run: install
 	$(BIN)/graphrl train task=puddle

@@ -3,7 +3,7 @@
     python benchmarks/queue_size.py [overrides...]     # e.g. agent.bound_exploration_edges=false
 
 Runs `graphrl train` (seed 0 unless overridden) in this process and wraps Q's compiled
-θσ scan (`queue._targets`) to record, at every call, how many items it scans, how many
+θσ scan (`queue._apply_targets`) to record, at every call, how many items it scans, how many
 are active, how many are targets and how many are exploration edges. At the end it
 splits Q's active exploration edges into those already traversed, those §4.6's staleness
 test would drop and those at or below the edge bound (`bound_exploration_edges`).
@@ -31,17 +31,17 @@ def main(overrides: list[str]) -> None:
     task = build_run_task(cfg)
     agent_rng, run_rng = np.random.default_rng(cfg.seed).spawn(2)
     agent = make_agent(agent_params(cfg), task.prior, agent_rng)
-    scan = queue_module._targets
+    scan = queue_module._apply_targets
     rows = []
 
-    def counted(active, parent, exit_value, kind, sigma, path_value, theta, n, floor, em):
-        out = scan(active, parent, exit_value, kind, sigma, path_value, theta, n, floor, em)
+    def counted(active, kind, sigma, in_targets, parent, n, bound, floor, valid):
+        out = scan(active, kind, sigma, in_targets, parent, n, bound, floor, valid)
         edge = kind[:n] == queue_module.EDGE
-        rows.append((n, int(active[:n].sum()), int(out[0].sum()),
+        rows.append((n, int(active[:n].sum()), int(in_targets[:n].sum()),
                      int((active[:n] & edge).sum())))
         return out
 
-    queue_module._targets = counted
+    queue_module._apply_targets = counted
     train(task, agent, budget(cfg), cfg.seed, run_rng, -1.0, "graph")
     r = np.array(rows)
     g, q = agent.graph, agent.queue

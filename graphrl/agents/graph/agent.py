@@ -188,7 +188,7 @@ class GraphAgent:
         "refinement in critical regions"), while exploration elsewhere keeps the schedule's.
         """
         theta = self._sched(self.p.schedule.theta_exp_min)
-        if self.p.path_refinement < 1.0 and bool(np.any(self.planners.best_path() == x)):
+        if self.p.path_refinement < 1.0 and self.planners.on_best_path(x):
             theta *= self.p.path_refinement
         return theta
 

@@ -43,6 +43,9 @@ class GraphPlanners:
         # best_path's last answer and what it depended on: C's g (which only a backup can
         # change) and the node set (a new goal node); asked several times a step
         self._path_last: tuple[tuple[int, int], np.ndarray] | None = None
+        # where each node first sits on that path (its last node aside), and the path's
+        # node set: both asked at every step
+        self._path_places: tuple[np.ndarray, dict[int, int], set[int]] | None = None
 
     # changes ---------------------------------------------------------------------------
     def add_node(self, node: int) -> None:
@@ -154,6 +157,23 @@ class GraphPlanners:
         path = self._best_path()
         self._path_last = (key, path)
         return path
+
+    def best_path_place(self, node: int) -> int | None:
+        """The first place of ``node`` on `best_path` before its last node (None if none)."""
+        return self._places()[1].get(node)
+
+    def on_best_path(self, node: int) -> bool:
+        """Whether ``node`` is one of `best_path`'s nodes."""
+        return node in self._places()[2]
+
+    def _places(self) -> tuple[np.ndarray, dict[int, int], set[int]]:
+        path = self.best_path()
+        if self._path_places is None or self._path_places[0] is not path:
+            places: dict[int, int] = {}
+            for i, v in enumerate(path[:-1].tolist()):
+                places.setdefault(v, i)
+            self._path_places = (path, places, set(path.tolist()))
+        return self._path_places
 
     def _best_path(self) -> np.ndarray:
         g = self.graph

@@ -19,9 +19,11 @@ from numba import njit
 NODE, EDGE = 0, 1  # item kinds: exploration node x̃ / exploration edge e
 
 INITIAL_CAPACITY = 4096  # items; the arrays double when full
-# consumed items are dropped from the arrays once they outnumber the live ones (and are at
-# least this many): a long run consumes most of what it queues, and every scan is O(n)
-COMPACT_MIN = 1024
+# consumed items are dropped from the arrays once they are an eighth of the live ones (and
+# at least this many): every step's θσ scan is O(n), a compaction costs about one
+# millisecond (puddle, seed 0: 17 compactions; the scan 5,400 items a step, not 7,900)
+COMPACT_MIN = 256
+COMPACT_FRACTION = 8
 
 
 class ExplorationQueue:
@@ -59,7 +61,7 @@ class ExplorationQueue:
         """
         n = self.n
         m = int(np.count_nonzero(self.active[:n]))  # asked every step: no index array
-        if n - m < max(m, COMPACT_MIN):
+        if n - m < max(m // COMPACT_FRACTION, COMPACT_MIN):
             return
         live = np.flatnonzero(self.active[:n])
         for name in ("kind", "parent", "edge", "sigma", "exit_value", "active", "in_targets"):
@@ -195,18 +197,23 @@ class ExplorationQueue:
         n = self.n
         path_value = np.asarray(path_value, dtype=float)
         while True:
-            # one compiled pass: σ of the active items, σ_max, the targets (same floats)
-            targets, edge_targets = _targets(self.active, self.parent, self.exit_value,
-                                             self.kind, self.sigma, path_value,
-                                             float(theta_sigma), n, float(edge_floor),
-                                             eligible_max)
+            # σ of the active items and σ_max, then the targets and the parents whose
+            # targets changed, each one compiled pass (the same floats as numpy's)
+            best, valid = _sigma_max(self.active, self.parent, self.exit_value, self.kind,
+                                     self.sigma, path_value, n, float(edge_floor),
+                                     eligible_max)
+            changed, edge_targets = _apply_targets(self.active, self.kind, self.sigma,
+                                                   self.in_targets, self.parent, n,
+                                                   best - float(theta_sigma),
+                                                   float(edge_floor), valid)
+            # a parent whose target flipped back in a later round is re-set for nothing
+            self.changed.update(changed.tolist())
             if not len(edge_targets):
                 break  # no exploration edge among the targets: none can be stale
             stale = stale_edges(edge_targets)
             if not len(stale):
                 break
             self.deactivate(stale)
-        self.changed.update(_set_targets(targets, self.in_targets, self.parent, n).tolist())
 
     def node_items_near(self, x: np.ndarray, radius: float) -> np.ndarray:
         ids = self.active_ids()
@@ -246,13 +253,11 @@ class ExplorationQueue:
 
 
 @njit(cache=True)
-def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: float, n: int,
-             edge_floor: float, eligible_max: bool):
-    """σ = c(x^S, parent) + exit value of every active item (written to ``sigma``), then
-    the targets: the active items with σ >= σ_max - θσ (none if nothing is active; an
-    exploration edge also needs σ > edge_floor), and
-    which of them are exploration edges (ascending ids). σ_max is NaN if any σ is, as
-    numpy's max would make it, so that no item is a target then. With eligible_max, an
+def _sigma_max(active, parent, exit_value, kind, sigma, path_value, n: int,
+               edge_floor: float, eligible_max: bool):
+    """σ = c(x^S, parent) + exit value of every active item (written to ``sigma``) and
+    σ_max, with whether there are targets at all: not if nothing is active, nor if any σ
+    is NaN (numpy's max would be NaN then, and no σ >= NaN). With eligible_max, an
     exploration edge at or below edge_floor does not count towards σ_max."""
     best = -np.inf
     n_active = 0
@@ -266,33 +271,30 @@ def _targets(active, parent, exit_value, kind, sigma, path_value, theta_sigma: f
                 has_nan = True
             elif v > best and not (eligible_max and kind[i] == EDGE and v <= edge_floor):
                 best = v
-    targets = np.zeros(n, dtype=np.bool_)
-    edges = np.empty(n, dtype=np.int64)
-    m = 0
-    if n_active == 0 or has_nan:
-        return targets, edges[:0]
-    bound = best - theta_sigma
-    for i in range(n):
-        if active[i] and sigma[i] >= bound and (kind[i] != EDGE or sigma[i] > edge_floor):
-            targets[i] = True
-            if kind[i] == EDGE:
-                edges[m] = i
-                m += 1
-    return targets, edges[:m]
+    return best, n_active > 0 and not has_nan
 
 
 @njit(cache=True)
-def _set_targets(targets, in_targets, parent, n: int):
-    """in_targets[:n] = targets; returns the parents of the items that changed (the
-    parents whose V^exp exits may move)."""
-    out = np.empty(n, dtype=np.int64)
+def _apply_targets(active, kind, sigma, in_targets, parent, n: int, bound: float,
+                   edge_floor: float, valid: bool):
+    """in_targets[:n] = the active items with σ >= bound (an exploration edge also needs
+    σ > edge_floor; none unless ``valid``). Returns the parents of the items that flipped
+    (whose V^exp exits may move) and the exploration edges among the targets (ascending)."""
+    changed = np.empty(n, dtype=np.int64)
+    edges = np.empty(n, dtype=np.int64)
     m = 0
+    e = 0
     for i in range(n):
-        if targets[i] != in_targets[i]:
-            out[m] = parent[i]
+        t = (valid and active[i] and sigma[i] >= bound
+             and (kind[i] != EDGE or sigma[i] > edge_floor))
+        if t != in_targets[i]:
+            changed[m] = parent[i]
             m += 1
-            in_targets[i] = targets[i]
-    return out[:m]
+            in_targets[i] = t
+        if t and kind[i] == EDGE:
+            edges[e] = i
+            e += 1
+    return changed[:m], edges[:e]
 
 
 @njit(cache=True)

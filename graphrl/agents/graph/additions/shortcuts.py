@@ -108,10 +108,9 @@ class ShortcutCandidates:
         """
         none = np.zeros((0, self.prior.dim))
         path = self.planners.best_path()
-        where = np.flatnonzero(path[:-1] == x)
-        if not len(where):
+        i = self.planners.best_path_place(x)
+        if i is None:
             return none
-        i = int(where[0])
         pos = self.graph.positions
         a, m = pos[path[i]], pos[path[i + 1]]
         if i + 2 < len(path):
