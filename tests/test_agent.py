@@ -356,6 +356,11 @@ def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_
     goals = np.flatnonzero(g.in_goal)
     assert ret == pytest.approx(agent.planners.path_value(goals).max(), rel=1e-12)
     assert np.array_equal(agent.planners.best_path(), path)  # cached, and the same
+    for node in range(g.n_nodes):  # the cached places and node set read the same path
+        where = np.flatnonzero(path[:-1] == node)
+        assert agent.planners.best_path_place(node) == (int(where[0]) if len(where) else None)
+        assert agent.planners.on_best_path(node) == bool(np.any(path == node))
+    assert np.array_equal(g.goal_ids, np.flatnonzero(g.in_goal))
 
 
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
@@ -413,6 +418,10 @@ class _FixedPath:
 
     def best_path(self) -> np.ndarray:
         return self.path
+
+    def best_path_place(self, node: int) -> int | None:
+        where = np.flatnonzero(self.path[:-1] == node)
+        return int(where[0]) if len(where) else None
 
 
 def test_detours_lie_beside_only_the_path_edges_that_cost_more_than_planned(puddle_task):
