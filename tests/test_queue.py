@@ -83,3 +83,46 @@ def test_a_batch_of_exploration_edges_is_inserting_them_one_by_one():
         assert list(one.by_parent) == list(batch.by_parent)
         assert all(one.by_parent[p].tolist() == batch.by_parent[p].tolist() for p in one.by_parent)
         assert one.take_changed() == batch.take_changed()
+
+
+def test_planner_exits_are_the_best_exits_of_nodes_and_targets():
+    rng = np.random.default_rng(5)
+    q = _filled(rng, 200, 6)
+    q.deactivate(rng.choice(q.n, size=60, replace=False))
+    q.select_targets(rng.normal(size=6), 0.8, lambda edges: np.zeros(0, dtype=np.int64))
+    is_node = q.kind[: q.n] == NODE
+    for p in range(8):  # parents 6 and 7 hold no items
+        want = q.best_exits(p, (is_node, q.in_targets))
+        assert q.planner_exits(p) == tuple(want)
+
+
+def test_targets_match_their_definition_with_stale_edges_dropped():
+    """σ = c(x^S, parent) + exit value; the targets are the active items within θσ of σ_max
+    (an edge also above the floor); a stale edge among them leaves Q and the selection
+    repeats, and the changed parents include every parent whose targets flipped."""
+    rng = np.random.default_rng(7)
+    q = _filled(rng, 120, 5)
+    for k in range(30):
+        q.insert_exploration_edge(100 + k, int(rng.integers(5)), rng.uniform(size=2),
+                                  float(rng.normal()), float(rng.normal() + 1.0))
+    q.deactivate(rng.choice(q.n, size=20, replace=False))
+    path_value = rng.normal(size=5)
+    before = q.in_targets[: q.n].copy()
+    stale_once = set()
+
+    def stale(edges):  # every other edge target is stale, once
+        out = [e for e in edges.tolist()[::2] if e not in stale_once]
+        stale_once.update(out)
+        return np.array(out, dtype=np.int64)
+
+    q.changed.clear()
+    q.select_targets(path_value, 0.7, stale, edge_floor=0.2)
+    ids = q.active_ids()
+    sigma = path_value[q.parent[ids]] + q.exit_value[ids]
+    np.testing.assert_array_equal(q.sigma[ids], sigma)
+    want = (sigma >= sigma.max() - 0.7) & ((q.kind[ids] != EDGE) | (sigma > 0.2))
+    np.testing.assert_array_equal(q.in_targets[ids], want)
+    assert not q.in_targets[: q.n][~q.active[: q.n]].any()
+    assert stale_once and not q.active[list(stale_once)].any()
+    flipped = set(q.parent[: q.n][before != q.in_targets[: q.n]].tolist())
+    assert flipped <= set(q.take_changed())
