@@ -54,6 +54,14 @@ def test_norm_helpers_are_numpy_norms() -> None:
         for v in rng.normal(size=(20000, d)) * rng.uniform(0, 5, size=(20000, 1)):
             assert vector_norm(v) == np.linalg.norm(v)
             assert row_norms(v) == np.linalg.norm(v, axis=-1)
+        # rows of points (the compiled path in 2-D), strided ones and extreme values too
+        pts = rng.normal(size=(5000, d)) * rng.choice([1e-200, 1e-5, 1.0, 1e150, 1e200],
+                                                      size=(5000, 1))
+        pts[::97] = np.inf
+        pts[::89, 0] = np.nan
+        with np.errstate(over="ignore"):
+            for v in (pts, pts[:, ::-1], pts[::3]):
+                np.testing.assert_array_equal(row_norms(v), np.linalg.norm(v, axis=-1))
 
 
 def test_arm_hold_is_bit_identical(compose_cfg) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 
 def vector_norm(v: np.ndarray) -> float:
@@ -27,10 +28,21 @@ def axis_norms(v: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndar
 def row_norms(v: np.ndarray) -> np.ndarray | np.float64:
     """``np.linalg.norm(v, axis=-1)`` of a float array: sqrt of the sum of squares along the
     last axis. A 1-D vector's sum is added up coordinate by coordinate in Python floats,
-    the order numpy's reduction of fewer than 8 numbers uses."""
+    the order numpy's reduction of fewer than 8 numbers uses. Rows of two coordinates go
+    to compiled code: a sum of two squares has one order only."""
     if v.ndim == 1 and len(v) < 8:
         s = -0.0
         for c in v.tolist():
             s += c * c
         return np.float64(math.sqrt(s))
+    if v.ndim == 2 and v.shape[1] == 2 and v.dtype == np.float64:
+        return _row_norms_2(v)
     return axis_norms(v)
+
+
+@njit(cache=True)
+def _row_norms_2(v):
+    out = np.empty(v.shape[0])
+    for i in range(v.shape[0]):
+        out[i] = np.sqrt(v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
+    return out

@@ -15,7 +15,7 @@ from numba import njit
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.planners import GraphPlanners
-from graphrl.agents.graph.queue import ExplorationQueue
+from graphrl.agents.graph.queue import NODE, ExplorationQueue
 from graphrl.tasks.base import Prior
 
 
@@ -57,18 +57,21 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     """ε-greedy on V^exp over real out-edges and the exploration targets rooted at x."""
     g, q = graph, queue
     ends, cost = g.arrays.out_list(x)
-    items = q.live_items(x)
-    items = items[q.in_targets[items]]
-    # an exploration node's option has no destination node; an edge's, the edge's end
-    nodes = np.concatenate([ends, q.item_ends(items, g.arrays.dst)])
-    item_ids = np.concatenate([np.full(len(ends), -1, dtype=np.int64), items])
     delta = prior.controller.delta
+    state = np.asarray(state, dtype=float)
+    # the options: x's out-edges, then x's live θσ targets in the order they were queued
+    # (an exploration node's option has no destination node; an edge's, the edge's end),
+    # and whether each one's target is farther than δ from the state, in one pass
+    queued = q.by_parent.get(x)
+    nodes, item_ids, item_value, moving = _options(
+        ends, _NO_ITEMS if queued is None else queued, q.active, q.in_targets, q.kind,
+        q.edge, g.arrays.dst, q.exit_value, q.pos, g.positions, state, float(delta))
 
     def exp_options() -> Options:
         # V^exp is read only here, at x's successors: its planner sweeps only as far as
         # they need
-        return Options(np.concatenate([-cost + planners.value_exp_at(ends),
-                                       q.exit_value[items]]), nodes, item_ids)
+        return Options(np.concatenate([-cost + planners.value_exp_at(ends), item_value]),
+                       nodes, item_ids)
 
     def target(o: Options, i: int) -> np.ndarray:
         # an exploration node's own position, else the position of the destination node
@@ -81,7 +84,6 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
                 and float(prior.distance(target(o, i), state)) > delta)
 
     compiled = type(prior).distance is Prior.distance  # the plain metric: compiled tests
-    state = np.asarray(state, dtype=float)
 
     def best_moving(o: Options) -> int | None:
         if compiled:
@@ -92,8 +94,7 @@ def select_action(x: int, state: np.ndarray, prior: Prior, graph: StateGraph,
     if compiled:
         # the same choice as best_moving(exp_options()), with V^exp swept only until the
         # choice is decided
-        moving = _moving(nodes, item_ids, q.pos, g.positions, state, float(delta))
-        best = planners.best_exp_option(ends, cost, q.exit_value[items], moving)
+        best = planners.best_exp_option(ends, cost, item_value, moving)
     else:
         options = exp_options()
         best = best_moving(options)
@@ -137,13 +138,39 @@ def _moves(i, node, item, item_pos, positions, state, delta) -> bool:
     return np.sqrt(s) > delta
 
 
+_NO_ITEMS = np.zeros(0, dtype=np.int64)
+
+
 @njit(cache=True)
-def _moving(node, item, item_pos, positions, state, delta):
-    """Whether each option's target is farther than δ from the state (`_moves`)."""
-    out = np.empty(len(node), dtype=np.bool_)
-    for i in range(len(node)):
-        out[i] = _moves(i, node, item, item_pos, positions, state, delta)
-    return out
+def _options(ends, queued, active, in_targets, kind, edge, edge_dst, exit_value, item_pos,
+             positions, state, delta):
+    """Line 13's options at a node: its out-edges' ends, then its items among ``queued``
+    that are active θσ targets. Returns each option's destination node (-1: an exploration
+    node's own position), item (-1: a real edge), the items' exit values, and whether
+    each option's target is farther than δ from the state (`_moves`)."""
+    n_edges = len(ends)
+    targets = np.empty(len(queued), dtype=np.int64)
+    m = 0
+    for j in range(len(queued)):
+        i = queued[j]
+        if active[i] and in_targets[i]:
+            targets[m] = i
+            m += 1
+    node = np.empty(n_edges + m, dtype=np.int64)
+    item = np.empty(n_edges + m, dtype=np.int64)
+    value = np.empty(m)
+    for i in range(n_edges):
+        node[i] = ends[i]
+        item[i] = -1
+    for j in range(m):
+        i = targets[j]
+        node[n_edges + j] = -1 if kind[i] == NODE else edge_dst[edge[i]]
+        item[n_edges + j] = i
+        value[j] = exit_value[i]
+    moving = np.empty(n_edges + m, dtype=np.bool_)
+    for i in range(n_edges + m):
+        moving[i] = _moves(i, node, item, item_pos, positions, state, delta)
+    return node, item, value, moving
 
 
 @njit(cache=True)
