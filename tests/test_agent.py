@@ -363,6 +363,18 @@ def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_
     assert np.array_equal(g.goal_ids, np.flatnonzero(g.in_goal))
 
 
+def test_the_greedy_policy_from_the_graph_is_the_one_from_its_tables(compose_cfg,
+                                                                    puddle_task):
+    from graphrl.agents.common.policy import GreedyGraphPolicy
+
+    agent = trained_agent(compose_cfg, puddle_task, episodes=10)
+    a = agent.greedy_policy()
+    b = GreedyGraphPolicy.from_tables(agent.tables(), agent.prior)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.values, b.values)
+    np.testing.assert_array_equal(a.next_node, b.next_node)
+
+
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
                           "agent.shortcut_new_states=false", "agent.shortcut_detours=false",

@@ -743,5 +743,32 @@ def report(
     typer.echo(f"wrote {figures / 'README.md'}")
 
 
+def main() -> None:
+    """The `graphrl` console script: the app, then, for anything but a sweep, an exit that
+    skips the interpreter's teardown.
+
+    When a command returns, its results are written and closed; what is left of the
+    process is the teardown of numba's compiled code, about 0.3 s of every run (a fifth
+    of a short run's start-up). So output and log handlers are flushed and the process
+    ends at once with the command's exit code. A sweep (`-m`) exits normally: its pool of
+    worker processes is shut down at exit. An exception propagates as usual.
+    """
+    try:
+        app()
+    except SystemExit as done:
+        if any(a in ("-m", "--multirun") for a in sys.argv[1:]):
+            raise
+        code = done.code
+        if code is not None and not isinstance(code, int):
+            print(code, file=sys.stderr)  # as the interpreter would print it
+            code = 1
+        import logging
+
+        logging.shutdown()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code or 0)
+
+
 if __name__ == "__main__":
-    app()
+    main()

@@ -1,7 +1,8 @@
 """Greedy task policy on a graph's traversed edges, built from its saved tables.
 
-Training-time evaluation and `graphrl evaluate` both build the policy from the same
-tables, so a reloaded run re-executes exactly the path its last evaluation took.
+Training-time evaluation and `graphrl evaluate` build the same policy (from the graph, or
+from its saved tables: the same arrays), so a reloaded run re-executes exactly the path its
+last evaluation took.
 """
 
 from __future__ import annotations
@@ -32,18 +33,21 @@ def graph_tables(graph, value: np.ndarray, value_exp: np.ndarray, path_value: np
     nodes.update(in_goal=np.asarray(graph.in_goal, dtype=bool), value=value[:n],
                  value_exp=value_exp[:n], path_value=path_value[:n])
     live = graph.live_edges()
-    edges = {
-        "src": np.asarray(graph.src, dtype=np.int64)[live],
-        "dst": np.asarray(graph.dst, dtype=np.int64)[live],
-        "reward": np.asarray(graph.reward, dtype=np.float64)[live],
-        "visited": np.asarray(graph.visited, dtype=bool)[live],
-        "n_visits": np.asarray(graph.n_visits, dtype=np.int64)[live],
-    }
+    edges = edge_columns(graph, live)
+    edges["n_visits"] = np.asarray(graph.n_visits, dtype=np.int64)[live]
     tgt = {NODE_COORD.format(k): target_pos[:, k].copy() for k in range(graph.dim)}
     tgt.update(targets)
     # keys are the file stems a run directory stores them under
     return {"graph_nodes": arrow.table(nodes), "graph_edges": arrow.table(edges),
             "graph_targets": arrow.table(tgt)}
+
+
+def edge_columns(graph, live: np.ndarray) -> dict[str, np.ndarray]:
+    """The `live` edges' ends, rewards and visited flags: the policy's edge columns."""
+    return {"src": np.asarray(graph.src, dtype=np.int64)[live],
+            "dst": np.asarray(graph.dst, dtype=np.int64)[live],
+            "reward": np.asarray(graph.reward, dtype=np.float64)[live],
+            "visited": np.asarray(graph.visited, dtype=bool)[live]}
 
 
 class GreedyGraphPolicy:
@@ -72,6 +76,15 @@ class GreedyGraphPolicy:
         visited = col(edges["visited"])
         return cls(pos, col(nodes["in_goal"]), col(edges["src"])[visited],
                    col(edges["dst"])[visited], col(edges["reward"])[visited], prior)
+
+    @classmethod
+    def from_graph(cls, graph, prior: Prior) -> GreedyGraphPolicy:
+        """The policy `from_tables` builds from this graph's tables, without building them
+        (training evaluates it often; the tables also hold every planner's values)."""
+        e = edge_columns(graph, graph.live_edges())
+        visited = e["visited"]
+        return cls(graph.positions.copy(), np.asarray(graph.in_goal, dtype=bool),
+                   e["src"][visited], e["dst"][visited], e["reward"][visited], prior)
 
     def node_of(self, state: np.ndarray) -> int:
         return int(self._tree.query(state)[1])

@@ -263,7 +263,7 @@ class GraphAgent:
 
     # outputs ------------------------------------------------------------------------------
     def greedy_policy(self) -> GreedyGraphPolicy:
-        return GreedyGraphPolicy.from_tables(self.tables(), self.prior)
+        return GreedyGraphPolicy.from_graph(self.graph, self.prior)
 
     def size(self) -> tuple[int, int]:
         return self.graph.n_nodes, self.graph.n_edges
