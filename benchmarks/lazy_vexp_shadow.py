@@ -8,11 +8,12 @@ line-13 read it checks two things, and at the first failure prints what differs 
 * every value the lazy planner reads (`value_exp_at`) is the eager copy's, bit for bit.
 
 By default seed 7 of Fig. 5 for 600 s (coarse oracle grids), where the two parted before
-the planner's rounding fix; any overrides given are appended (the last wins):
+the planner's rounding fix; any overrides given are appended (the last wins), and with a
+`task=` among them they replace those defaults:
 
     python benchmarks/lazy_vexp_shadow.py
     python benchmarks/lazy_vexp_shadow.py seed=2 train.max_training_time=3000
-    python benchmarks/lazy_vexp_shadow.py task=puddle agent=graph schedule=default
+    python benchmarks/lazy_vexp_shadow.py task=puddle        # a task given: its defaults
 
 Observation only: the run makes the same choices as without the shadow.
 """
@@ -106,8 +107,10 @@ P.GraphPlanners.replan = replan
 P.GraphPlanners.best_exp_option = best_exp_option
 P.GraphPlanners.value_exp_at = value_exp_at
 
-sys.argv = ["graphrl", "train", "experiment=fig5", "agent=graph_arm", "seed=7", "progress=false",
-            "train.max_training_time=600", "oracle.resolutions=[21,31]", "task.oracle_corridor=[]",
+ARM = ["experiment=fig5", "agent=graph_arm", "seed=7", "train.max_training_time=600",
+       "oracle.resolutions=[21,31]", "task.oracle_corridor=[]"]
+own_task = any(a.startswith("task=") for a in sys.argv[1:])  # then only the overrides given
+sys.argv = ["graphrl", "train", *([] if own_task else ARM), "progress=false",
             "hydra.run.dir=outputs/lazy_vexp_shadow", *sys.argv[1:]]
 try:
     app()
