@@ -751,7 +751,8 @@ def main() -> None:
     process is the teardown of numba's compiled code, about 0.3 s of every run (a fifth
     of a short run's start-up). So output and log handlers are flushed and the process
     ends at once with the command's exit code. A sweep (`-m`) exits normally: its pool of
-    worker processes is shut down at exit. An exception propagates as usual.
+    worker processes is shut down at exit. An exception propagates as usual. Run as
+    `python -m graphrl.app.cli` (under a profiler, say), the process exits normally.
     """
     try:
         app()
@@ -771,4 +772,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    # `python -m graphrl.app.cli` exits normally: a profiler wrapping it writes its report
+    # at exit
+    app()
