@@ -182,3 +182,22 @@ def test_version_and_help_without_schemas(tmp_path):
               for line in helped.stdout.splitlines() if line.startswith(("agent: ", "task: "))}
     assert "graph_paper" in groups["agent"] and "puddle_maze" in groups["task"]
     assert "_schema" not in helped.stdout  # typed schemas, not choices
+
+
+def test_a_single_run_records_hydra_s_mode_as_hydra_does(tmp_path):
+    """The console script skips Hydra's composition for `get_mode` (cli._mode_known) and the
+    interpreter's teardown (cli.main): the run's Hydra record is still Hydra's, with
+    `hydra.mode=RUN` added as Hydra adds it when no config sets a mode, its results are
+    written and its last line is printed."""
+    from omegaconf import OmegaConf
+
+    args = ["train", "task=puddle", "train.max_training_time=1", *fast(tmp_path)]
+    for name, extra in (("known", []), ("asked", ["hydra.mode=RUN"])):
+        out = tmp_path / name
+        done = graphrl(*args, *extra, f"hydra.run.dir={out}", cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+        hydra = OmegaConf.load(out / ".hydra" / "hydra.yaml").hydra
+        assert hydra.mode == "RUN"
+        assert list(hydra.overrides.hydra).count("hydra.mode=RUN") == 1
+        assert (out / "metrics.parquet").exists() and (out / "run.json").exists()
+        assert f"{out}: return" in done.stdout  # printed, and flushed before the exit

@@ -161,3 +161,19 @@ def test_the_tasks_delta_is_not_part_of_the_oracles_cache_key(compose_cfg):
 
     assert (task_spec(compose_cfg("task.controller_delta=0.002"))
             == task_spec(compose_cfg()))
+
+
+@pytest.mark.parametrize("config_name", ["train", "oracle"])
+def test_no_config_sets_hydra_mode(config_name):
+    """`cli._mode_known` answers Hydra's `get_mode` (the mode the configs set) without
+    composing: unset. Every preset of every group must leave it unset."""
+    from hydra import compose, initialize_config_dir
+
+    choices = [None] + [f"{group}={name}" for group in
+                        ("task", "agent", "controller", "variant", "experiment")
+                        for name in presets(group)]
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        for choice in choices:
+            cfg = compose(config_name=config_name, overrides=[choice] if choice else [],
+                          return_hydra_config=True)
+            assert cfg.hydra.mode is None, choice

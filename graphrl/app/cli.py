@@ -382,7 +382,8 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
         _quiet_resource_tracker()
     try:
         # SIGTERM as Ctrl-C: a run writes what it has; a sweep passes it on to its jobs
-        with interrupts(), (_sweep_sigterm() if sweep else contextlib.nullcontext()):
+        with interrupts(), (_sweep_sigterm() if sweep else contextlib.nullcontext()), \
+                _mode_known(args):
             entry()
     except ValueError as err:  # Hydra's own command-line checks (e.g. -m with --cfg)
         fail(str(err).replace("\n", " "))
@@ -405,6 +406,35 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
                 os.environ.pop("HYDRA_FULL_ERROR", None)
             else:
                 os.environ["HYDRA_FULL_ERROR"] = full_error
+
+
+# what can make Hydra's `hydra.mode` other than unset: the override itself, or configs from
+# elsewhere (graphrl's own set no mode: tests/test_config.py)
+_MODE_SOURCES = ("hydra.mode", "hydra.searchpath")
+_CONFIG_FLAGS = ("--config-dir", "-cd", "--config-path", "-cp", "--config-name", "-cn")
+
+
+@contextlib.contextmanager
+def _mode_known(args: list[str]):
+    """Hydra composes the whole config once only to read `hydra.mode` (`Hydra.get_mode`),
+    then again to run it. None of graphrl's configs sets the mode, so for a single run
+    whose arguments name no mode and no other configs the answer is known (unset, which
+    Hydra's own composition returns too) and that composition is skipped: 0.15-0.3 s of
+    every run's start."""
+    from hydra._internal.hydra import Hydra
+
+    keys = [a.split("=", 1)[0].lstrip("+~") for a in args]
+    if (_multirun(args) or any(k in _MODE_SOURCES for k in keys)
+            or any(a.startswith(_CONFIG_FLAGS) for a in args)
+            or not callable(getattr(Hydra, "get_mode", None))):
+        yield
+        return
+    original = Hydra.get_mode
+    Hydra.get_mode = lambda self, config_name, overrides: None
+    try:
+        yield
+    finally:
+        Hydra.get_mode = original
 
 
 def report_jobs(jobs: list[Job]) -> None:
