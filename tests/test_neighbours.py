@@ -89,3 +89,33 @@ def test_the_blocked_additions_find_the_neighbours_the_kdtree_finds() -> None:
         zeros = np.zeros(train.shape[:2])
         expect = local_gp(moves, train, zeros, np.zeros(len(moves)), zeros, 0.1, 0.001).var
         assert np.array_equal(dead.variance(moves), expect)
+
+
+def test_the_greedy_policy_finds_the_nodes_the_kdtree_finds(puddle_task) -> None:
+    """The policy's nearest node and its nearest nodes with a path on (compiled scans, a
+    kd-tree only at near-ties) are the kd-tree's, on grids full of exact ties too."""
+    from graphrl.agents.common.policy import NEAREST_WITH_PATH, GreedyGraphPolicy
+
+    rng = np.random.default_rng(4)
+    prior = puddle_task.prior
+    for trial in range(60):
+        n = int(rng.integers(2, 300))
+        pos = rng.uniform(0, 1, size=(n, 2))
+        if trial % 3 == 0:
+            pos = np.unique(np.round(pos * 8) / 8, axis=0)
+        n = len(pos)
+        src = rng.integers(0, n, size=2 * n)
+        dst = rng.integers(0, n, size=2 * n)
+        keep = src != dst
+        policy = GreedyGraphPolicy(pos, rng.uniform(size=n) < 0.05, src[keep], dst[keep],
+                                   -rng.uniform(0.1, 1.0, size=int(keep.sum())), prior)
+        tree = cKDTree(pos)
+        for q in rng.uniform(-0.1, 1.1, size=(10, 2)):
+            if trial % 3 == 0:
+                q = np.round(q * 16) / 16
+            assert policy.node_of(q) == int(tree.query(q)[1])
+            k = min(NEAREST_WITH_PATH, n)
+            want = next((int(i) for i in np.atleast_1d(tree.query(q, k=k)[1])
+                         if np.isfinite(policy.values[i])
+                         and prior.distance(q, pos[i]) > prior.controller.delta), -1)
+            assert policy._nearest_with_path(q) == want

@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from graphrl.kdtree import kd_tree
 from graphrl.params import ConfigError, positive, vector
 from graphrl.tasks.base import HiddenEnvironment, compiled_or_reference_hold
 from graphrl.tasks.goals import GoalRegion
@@ -291,7 +291,7 @@ class TipDisk(GoalRegion):
                 tuple(np.asarray(self.lo, float).tolist()),
                 tuple(np.asarray(self.hi, float).tolist()), self.n_circle, self.n_hand, what)
 
-    def _boundary(self, tip_margin: float) -> tuple[cKDTree, np.ndarray, float]:
+    def _boundary(self, tip_margin: float) -> tuple[object, np.ndarray, float]:  # a cKDTree
         key = round(float(tip_margin), 9)
         if key not in self._samples:
             # a task is built twice per run (the command line's pre-check, then the run),
@@ -307,7 +307,7 @@ class TipDisk(GoalRegion):
             q = inverse_kinematics(tips, hand, self.body, self.lo, self.hi)
             if not len(q):
                 raise ValueError(f"the goal disk at {self.center.tolist()} is out of reach")
-            tree = cKDTree(q)
+            tree = kd_tree(q)
             # covering radius of the sample on the boundary manifold: every boundary point
             # lies within about one sample spacing of a sample
             spacing = float(np.max(tree.query(q, k=2)[0][:, 1]))
@@ -325,7 +325,7 @@ class TipDisk(GoalRegion):
             shared = self._shared_key(key)
             if shared not in _SHARED_BOUNDARIES:
                 _, q, _ = self._boundary(0.0)
-                _SHARED_BOUNDARIES[shared] = cKDTree(q, compact_nodes=False,
+                _SHARED_BOUNDARIES[shared] = kd_tree(q, compact_nodes=False,
                                                      balanced_tree=False)
             self._samples[key] = _SHARED_BOUNDARIES[shared]
             self._samples["recent"] = {}

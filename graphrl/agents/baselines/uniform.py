@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyarrow as pa
-from scipy.spatial import cKDTree
 
 from graphrl.agents.common.idle import MAX_IDLE_STEPS, count_idle
 from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
@@ -35,6 +34,7 @@ from graphrl.agents.common.shortest_paths import (
 )
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
+from graphrl.kdtree import kd_tree
 from graphrl.params import at_least, positive
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
 
@@ -127,7 +127,7 @@ class UniformGraphAgent:
 
     def _connect_all(self) -> None:
         g = self.graph
-        pairs = cKDTree(g.positions).query_pairs(self.p.radius, output_type="ndarray")
+        pairs = kd_tree(g.positions).query_pairs(self.p.radius, output_type="ndarray")
         pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]  # a fixed order, run to run
         dist = self.prior.distance(g.positions[pairs[:, 0]], g.positions[pairs[:, 1]])
         r_hat = -dist / self.prior.v_max

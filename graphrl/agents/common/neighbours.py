@@ -19,6 +19,7 @@ from numba import njit
 TIE = 1e-9
 
 
+
 @njit(cache=True)
 def sq_dist(pos, x):
     """Squared Euclidean distance of x (d,) to each row of pos (n, d)."""
@@ -44,11 +45,14 @@ def k_nearest(pos, queries, k: int):
     best_s = np.empty(kk)
     best_i = np.empty(kk, dtype=np.int64)
     ambiguous = False
+    d = pos.shape[1]
     for q in range(m):
-        s = sq_dist(pos, queries[q])
         filled = 0
         for i in range(n):
-            v = s[i]
+            v = 0.0  # sq_dist's sum, formed in place (no array per query)
+            for j in range(d):
+                diff = queries[q, j] - pos[i, j]
+                v += diff * diff
             if filled == kk and v >= best_s[kk - 1]:
                 continue
             # insertion into the sorted buffer (ties keep the earlier index first)

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pyarrow as pa
-from scipy.spatial import cKDTree
 
 from graphrl import arrow
+from graphrl.agents.common import neighbours
 from graphrl.agents.common.arrival import ArrivalTracker
 from graphrl.agents.common.shortest_paths import cost_to_terminal, edge_cost, reverse_csr
+from graphrl.kdtree import kd_tree
 from graphrl.tasks.base import Prior
 
 NODE_COORD = "x{}"
@@ -62,7 +63,7 @@ class GreedyGraphPolicy:
         dist, self.next_node = cost_to_terminal(reverse, goals, with_next=True)
         self.values = -dist
         self.values[goals] = 0.0  # +0, not the -0 of -dist
-        self._tree = cKDTree(positions)
+        self._tree = None  # a kd-tree, built only for a near-tie (see node_of)
         # arriving within δ of the node it steered to counts as being at that node, as it
         # does for the learning agent; otherwise the nearest node is where the policy is
         self._at = ArrivalTracker(positions, prior.controller.delta, self.node_of,
@@ -87,7 +88,17 @@ class GreedyGraphPolicy:
                    e["src"][visited], e["dst"][visited], e["reward"][visited], prior)
 
     def node_of(self, state: np.ndarray) -> int:
-        return int(self._tree.query(state)[1])
+        """The nearest node, as the kd-tree answers (a compiled scan unless a near-tie)."""
+        state = np.asarray(state, dtype=float)
+        idx, ambiguous = neighbours.k_nearest(self.positions, state[None], 1)
+        if ambiguous:
+            return int(self._kd().query(state)[1])
+        return int(idx[0, 0])
+
+    def _kd(self):
+        if self._tree is None:
+            self._tree = kd_tree(self.positions)
+        return self._tree
 
     def reset(self) -> None:
         self._at.aim(None)
@@ -116,7 +127,9 @@ class GreedyGraphPolicy:
         """The nearest node with a path on that is farther than δ (so steering there
         moves), among the `NEAREST_WITH_PATH` nearest; -1 when none of them qualifies."""
         k = min(NEAREST_WITH_PATH, len(self.positions))
-        _, idx = self._tree.query(state, k=k)
+        state = np.asarray(state, dtype=float)
+        idx, ambiguous = neighbours.k_nearest(self.positions, state[None], k)
+        idx = self._kd().query(state, k=k)[1] if ambiguous else idx[0]
         for i in np.atleast_1d(idx):
             if np.isfinite(self.values[i]) and self.prior.distance(
                     state, self.positions[i]) > self.prior.controller.delta:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from graphrl.agents.common import neighbours
 from graphrl.agents.common.edge_arrays import EdgeArrays
+from graphrl.kdtree import kd_tree
 
 
 class _EdgeEnds(list):
@@ -60,7 +60,7 @@ class StateGraph:
         self.n_visits: list[int] = []
         self.alive: list[bool] = []
         self.n_edges = 0
-        self._tree: cKDTree | None = None
+        self._tree = None  # a cKDTree, built only for a near-tie (see below)
 
     def add_node(self, x: np.ndarray, in_goal: bool) -> int:
         if self.n_nodes == len(self._pos):
@@ -139,9 +139,9 @@ class StateGraph:
         self.arrays.set_cost(eid, -self.reward[eid])
         self.arrays.set_visited(eid)
 
-    def _kdtree(self) -> cKDTree:
+    def _kdtree(self):
         if self._tree is None:
-            self._tree = cKDTree(self.positions)
+            self._tree = kd_tree(self.positions)
         return self._tree
 
     # The queries scan all nodes in compiled code (`neighbours`), which answers as the

@@ -15,13 +15,13 @@ transition that left it within δ of where it started.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from graphrl.agents.common import neighbours
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.exploration import local_gp
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.agents.graph.queue import ExplorationQueue
+from graphrl.kdtree import kd_tree
 from graphrl.tasks.norms import axis_norms
 
 # below this length a step has no direction (guards the division that normalises it)
@@ -36,7 +36,7 @@ class BlockedCones:
         dim = graph.dim
         self.blocked_from = np.zeros((0, dim))  # where a move was blocked at once
         self.blocked_dir = np.zeros((0, dim))   # ... and its unit direction
-        self._tree: cKDTree | None = None
+        self._tree = None  # a cKDTree
         self.recorded = 0  # blocked moves seen
         self.pruned = 0    # Q items and untried edges dropped
 
@@ -68,7 +68,7 @@ class BlockedCones:
                                             float(self.radius))
         if ambiguous:
             if self._tree is None or self._tree.n != len(self.blocked_from):
-                self._tree = cKDTree(self.blocked_from)
+                self._tree = kd_tree(self.blocked_from)
             return np.asarray(sorted(self._tree.query_ball_point(origin, self.radius)),
                               dtype=np.int64)
         return near
@@ -106,7 +106,7 @@ class DeadEndVariance:
     def __init__(self, dim: int, beta: float, gp_neighbours: int, gp_noise: float) -> None:
         self.beta, self.gp_neighbours, self.gp_noise = beta, gp_neighbours, gp_noise
         self.dead_ends = np.zeros((0, dim))
-        self._tree: cKDTree | None = None
+        self._tree = None  # a cKDTree
         self.lowered = 0  # batches whose variance this rule bounded
 
     def blocked(self, origin: np.ndarray, target: np.ndarray) -> None:
@@ -123,7 +123,7 @@ class DeadEndVariance:
     def variance(self, points: np.ndarray) -> np.ndarray:
         """GP variance at each point given the nearest dead ends (a variance-only local GP)."""
         if self._tree is None or self._tree.n != len(self.dead_ends):
-            self._tree = cKDTree(self.dead_ends)
+            self._tree = kd_tree(self.dead_ends)
         k = min(self.gp_neighbours, len(self.dead_ends))
         # the kd-tree, not a compiled scan: a move blocked again repeats its dead end, and
         # the order of those exact ties (the tree's) orders the GP's training points
