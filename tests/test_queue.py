@@ -38,6 +38,10 @@ def test_compaction_keeps_every_live_item_in_order(monkeypatch):
     before = _state(b)
     b.compact()
     assert b.n == a.n - len(dead)          # the consumed items are gone ...
+    a.deactivate(dead[:5])                 # twice: nothing more is dropped
+    a.deactivate(np.concatenate([dead[5:7], dead[5:7]]))
+    for q in (a, b):                       # the kept count of active items is exact
+        assert q.n_active == np.count_nonzero(q.active[: q.n])
     assert not b.active[b.n:].any()
     assert _state(b) == before             # ... and nothing live moved out of order
     # the same targets and changed parents as a queue that never compacted

@@ -186,10 +186,11 @@ class ExplorationScorer:
 
     def exploration_score(self, candidates: np.ndarray, parent: int) -> Score:
         """Line 7: σ(x̃) and var_σ(x̃) of candidates created at node `parent`."""
-        return self.score(candidates, np.full(len(candidates), parent))
+        return self.score(candidates, parent)
 
-    def score(self, candidates: np.ndarray, parents: np.ndarray) -> Score:
-        """exploration_score of candidates, each with its own parent node."""
+    def score(self, candidates: np.ndarray, parents: np.ndarray | int) -> Score:
+        """exploration_score of candidates, each with its own parent node (or all with the
+        same one: an int broadcasts, with the same floats as an array of it)."""
         if not len(candidates):
             return Score.empty()
         prior_v_hat = self.prior.optimistic_value(candidates)

@@ -44,6 +44,7 @@ class ExplorationQueue:
         self.sigma = np.zeros(capacity)
         self.exit_value = np.zeros(capacity)
         self.active = np.zeros(capacity, dtype=bool)
+        self.n_active = 0  # active items, kept as they change (compact asks every step)
         # items within θσ of σ_max as of the last `select_targets` (the terminals of V^exp)
         self.in_targets = np.zeros(capacity, dtype=bool)
         # each parent's items, ascending (consumed ones are dropped when read, see best_exits)
@@ -60,7 +61,7 @@ class ExplorationQueue:
         inactive item is never read again, so nothing the agent computes changes.
         """
         n = self.n
-        m = int(np.count_nonzero(self.active[:n]))  # asked every step: no index array
+        m = self.n_active
         if n - m < max(m // COMPACT_FRACTION, COMPACT_MIN):
             return
         live = np.flatnonzero(self.active[:n])
@@ -107,6 +108,7 @@ class ExplorationQueue:
         self.exit_value[ids] = exit_value
         self.edge[ids] = -1 if edge is None else edge
         self.active[ids] = True
+        self.n_active += m
         if m == 1 or (parents == parents[0]).all():
             groups = [(int(parents[0]), ids)]
         else:  # the parents in order of first appearance, as one push after another would
@@ -139,8 +141,9 @@ class ExplorationQueue:
     def deactivate(self, ids: np.ndarray) -> None:
         """Drop items from Q (consumed, invalidated or pruned); their parents' exits change."""
         ids = np.asarray(ids, dtype=np.int64)
-        ids = ids[self.active[ids]]
+        ids = np.unique(ids[self.active[ids]])  # an id given twice is dropped once
         self.active[ids] = False
+        self.n_active -= len(ids)
         self.changed |= set(self.parent[ids].tolist())
 
     def set_exit_values(self, ids: np.ndarray, exit_value: np.ndarray) -> None:

@@ -18,7 +18,7 @@ class GoalVariance:
 
     def __call__(self, points: np.ndarray, in_goal: np.ndarray,
                  var: np.ndarray) -> np.ndarray:
-        if not np.any(in_goal):
+        if not in_goal.any():
             return var
         self.applied += 1
         goals = self.graph.positions[np.flatnonzero(self.graph.in_goal)]
