@@ -313,14 +313,19 @@ def test_best_option_is_the_choice_from_settled_values(cost: st.SearchStrategy,
     np.testing.assert_array_equal(lazy.planner.costs(), _eager_costs(lazy))
 
 
-def test_best_option_stops_before_the_far_ends() -> None:
+def lazy_chain(n: int = 200) -> Graph:
+    """`chain`'s graph under a lazy planner: changes queued, nothing swept yet."""
     graph = Graph(lazy=True)
-    for i in range(200):
+    for i in range(n):
         graph.add_node()
         if i:
             graph.set_edge(i, i - 1, 1.0)
     graph.set_exit(0, 0.0)
-    p = graph.planner
+    return graph
+
+
+def test_best_option_stops_before_the_far_ends() -> None:
+    p = lazy_chain().planner
     p.replan()
     # options to nodes 2 and 150 (cost 1 each): node 2 wins long before 150 is settled
     best = p.best_option(np.array([150, 2]), np.array([1.0, 1.0]), np.zeros(0),
@@ -344,13 +349,7 @@ def _eager_costs(graph: Graph) -> np.ndarray:
 
 
 def test_lazy_planner_leaves_what_nobody_reads() -> None:
-    graph = Graph(lazy=True)
-    for i in range(200):
-        graph.add_node()
-        if i:
-            graph.set_edge(i, i - 1, 1.0)
-    graph.set_exit(0, 0.0)
-    p = graph.planner
+    p = lazy_chain().planner
     assert p.replan() == 0  # queued, not swept
     assert p.costs_at(np.array([3]))[0] == 3.0
     assert p.n_backups <= 5  # nodes 0..3 settled, and the next one looked at
