@@ -8,10 +8,10 @@ import sys
 import pytest
 
 # What an agent may import: the agents themselves, the prior's side of a task, parameters,
-# and the numpy-to-Arrow helpers its tables are built with.
-AGENT_MAY_IMPORT = ("graphrl", "graphrl.agents", "graphrl.arrow", "graphrl.params",
-                    "graphrl.tasks", "graphrl.tasks.base", "graphrl.tasks.goals",
-                    "graphrl.tasks.norms")
+# the numpy-to-Arrow helpers its tables are built with, and scipy's kd-tree imported late.
+AGENT_MAY_IMPORT = ("graphrl", "graphrl.agents", "graphrl.arrow", "graphrl.kdtree",
+                    "graphrl.params", "graphrl.tasks", "graphrl.tasks.base",
+                    "graphrl.tasks.goals", "graphrl.tasks.norms")
 
 
 def fresh_imports(module: str) -> set[str]:
