@@ -780,15 +780,17 @@ def main() -> None:
     When a command returns, its results are written and closed; what is left of the
     process is the teardown of numba's compiled code, about 0.3 s of every run (a fifth
     of a short run's start-up). So output and log handlers are flushed and the process
-    ends at once with the command's exit code. A sweep (`-m`) exits normally: its pool of
-    worker processes is shut down at exit. An exception propagates as usual. Run as
-    `python -m graphrl.app.cli` (under a profiler, say), the process exits normally.
+    ends at once with the command's exit code. A sweep (`-m`, or a `hydra.mode=` override)
+    exits normally: its pool of worker processes is shut down at exit. An exception
+    propagates as usual. Run as `python -m graphrl.app.cli` (under a profiler, say), the
+    process exits normally.
     """
     try:
         app()
     except SystemExit as done:
-        if any(a in ("-m", "--multirun") for a in sys.argv[1:]):
-            raise
+        args = sys.argv[1:]
+        if _multirun(args) or any(a.lstrip("+~").startswith("hydra.mode=") for a in args):
+            raise  # a sweep (or one asked for by its mode): exit normally
         code = done.code
         if code is not None and not isinstance(code, int):
             print(code, file=sys.stderr)  # as the interpreter would print it
