@@ -64,18 +64,54 @@ def test_local_gp_is_its_numpy_reference_bit_for_bit() -> None:
         assert np.array_equal(a.mean, b.mean) and np.array_equal(a.var, b.var)
 
 
-def test_without_the_probe_s_agreement_the_split_path_gives_the_same_floats(monkeypatch) -> None:
-    """Where the fused kernel's floats differ from numpy's (another build of numpy or its
-    LAPACK), `local_gp` keeps the numpy calls: both ways give the reference's floats."""
+def test_every_path_the_probe_allows_gives_the_reference_s_floats(monkeypatch) -> None:
+    """Where a compiled kernel's floats differ from numpy's (another build of numpy or its
+    LAPACK), `local_gp` keeps the numpy calls: every path the probe allows here, and the
+    split path, give the reference's floats."""
     from graphrl.agents.graph import exploration
     from graphrl.agents.graph.exploration import local_gp, local_gp_reference
 
     rng = np.random.default_rng(5)
-    args = (rng.uniform(size=(9, 3)), rng.uniform(size=(9, 10, 3)), rng.normal(size=(9, 10)),
-            rng.normal(size=9), rng.normal(size=(9, 10)), 0.15, 1e-3)
-    ref = local_gp_reference(*args)
-    # forcing the fused kernel on a machine where the probe found it different would fail
-    for verdict in ((True, False) if exploration._fused_agrees() else (False,)):
-        monkeypatch.setattr(exploration, "_FUSED", [verdict])
-        got = local_gp(*args)
-        assert np.array_equal(got.mean, ref.mean) and np.array_equal(got.var, ref.var)
+    allowed = exploration._compiled_paths()
+    assert allowed[-1] == "split" and set(allowed) <= {"fused", "parts", "split"}
+    for d in (2, 3):
+        args = (rng.uniform(size=(9, d)), rng.uniform(size=(9, 10, d)),
+                rng.normal(size=(9, 10)), rng.normal(size=9), rng.normal(size=(9, 10)),
+                0.15, 1e-3)
+        ref = local_gp_reference(*args)
+        # forcing a kernel on a machine where the probe found it different would fail
+        for path in allowed:
+            monkeypatch.setattr(exploration, "_AGREE", [(path,)])
+            got = local_gp(*args)
+            assert np.array_equal(got.mean, ref.mean) and np.array_equal(got.var, ref.var)
+
+
+def test_the_parts_kernels_are_the_split_path_s_arithmetic() -> None:
+    """`kernel_arguments` is `exp_arguments` of einsum's square distances, and
+    `posterior_sums` the two einsums and the clip, wherever einsum sums in the order
+    `_sq_dist` states (the probe's condition for using them)."""
+    from graphrl.agents.graph import gp_kernels
+
+    rng = np.random.default_rng(6)
+    for d in (2, 3):
+        x, q = rng.uniform(size=(20, 8, d)) * 0.1, rng.uniform(size=(20, d)) * 0.1
+        diff = gp_kernels.pair_differences(x)
+        sq = np.einsum("mijd,mijd->mij", diff, diff)
+        p = diff * diff
+        order = p[..., 0] + p[..., 1] if d == 2 else (p[..., 0] + p[..., 2]) + p[..., 1]
+        want = gp_kernels.exp_arguments(sq, x, q, 0.02)
+        got = gp_kernels.kernel_arguments(q, x, 0.02)
+        if np.array_equal(sq, order):  # einsum's order here is the one compiled
+            assert np.array_equal(got, want)
+        else:
+            np.testing.assert_allclose(got, want, rtol=1e-14)
+    k_star, sol = rng.uniform(size=(30, 10)), rng.normal(size=(30, 10, 2))
+    sol[0, :, 1] = 10.0  # a variance below 0 is clipped
+    sol[1, 0, 1] = np.nan  # and NaN stays NaN
+    prior = rng.normal(size=30)
+    mean, var = gp_kernels.posterior_sums(prior, k_star, sol)
+    np.testing.assert_allclose(mean, prior + np.einsum("mk,mk->m", k_star, sol[..., 0]),
+                               rtol=1e-14)
+    want_var = np.maximum(1.0 - np.einsum("mk,mk->m", k_star, sol[..., 1]), 0.0)
+    assert var[0] == 0.0 and np.isnan(var[1])
+    np.testing.assert_allclose(var, want_var, rtol=1e-14)

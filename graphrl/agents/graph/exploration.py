@@ -40,19 +40,16 @@ def local_gp(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,
     prediction returns to V̂ and the variance to 1.
 
     The arithmetic is that of the plain numpy version (`local_gp_reference`). In 2-D and
-    3-D one compiled kernel does all of it, if a probe at first use finds it equal to the
-    numpy calls bit for bit (`_fused_agrees`: einsum's order of summation, exp and the
-    LAPACK solve depend on how numpy and scipy were built for this machine). Otherwise
+    3-D compiled kernels do more of it where a probe at first use finds them equal to the
+    numpy calls bit for bit (`_compiled_paths`: einsum's order of summation, exp and the
+    LAPACK solve depend on how numpy and scipy were built for this machine): one kernel
+    for all of it (`fused`), or kernels around numpy's exp and solve (`parts`). Otherwise
     compiled kernels do only the elementwise parts around numpy's einsum, exp and solve.
     """
     train_x = np.ascontiguousarray(train_x, dtype=float)
-    if train_x.shape[2] in (2, 3) and train_x.shape[1] and _fused_agrees():
-        mean, var = gp_kernels.local_gp_fused(
-            np.ascontiguousarray(query, dtype=float), train_x,
-            np.ascontiguousarray(train_y, dtype=float), np.asarray(prior_query, dtype=float),
-            np.ascontiguousarray(prior_train, dtype=float), 2.0 * beta * beta, float(noise))
-        return GPPrediction(mean=mean, var=var)
-    return _local_gp_split(query, train_x, train_y, prior_query, prior_train, beta, noise)
+    path = (_compiled_paths()[0] if train_x.shape[2] in (2, 3) and train_x.shape[1]
+            else "split")
+    return _PATHS[path](query, train_x, train_y, prior_query, prior_train, beta, noise)
 
 
 def _local_gp_split(query, train_x, train_y, prior_query, prior_train, beta, noise):
@@ -70,29 +67,52 @@ def _local_gp_split(query, train_x, train_y, prior_query, prior_train, beta, noi
     return GPPrediction(mean=mean, var=np.maximum(var, 0.0))
 
 
-_FUSED: list[bool] = []  # the probe's verdict, once per process
+def _local_gp_parts(query, train_x, train_y, prior_query, prior_train, beta, noise):
+    # the split path with its einsums compiled: numpy's exp and LAPACK solve in between
+    e = np.exp(gp_kernels.kernel_arguments(np.ascontiguousarray(query, dtype=float),
+                                           train_x, 2.0 * beta * beta))
+    gram, k_star, rhs = gp_kernels.systems(e, train_y.astype(float, copy=False),
+                                           prior_train.astype(float, copy=False), noise,
+                                           train_x.shape[0], train_x.shape[1])
+    mean, var = gp_kernels.posterior_sums(np.asarray(prior_query, dtype=float), k_star,
+                                          _solve(gram, rhs))
+    return GPPrediction(mean=mean, var=var)
 
 
-def _fused_agrees() -> bool:
-    """Whether `gp_kernels.local_gp_fused` gives the numpy calls' floats here: asked once,
-    on fixed random systems like the agent's (2-D and 3-D, 10 neighbours, near and far)."""
-    if not _FUSED:
+def _local_gp_fused(query, train_x, train_y, prior_query, prior_train, beta, noise):
+    mean, var = gp_kernels.local_gp_fused(
+        np.ascontiguousarray(query, dtype=float), train_x,
+        np.ascontiguousarray(train_y, dtype=float), np.asarray(prior_query, dtype=float),
+        np.ascontiguousarray(prior_train, dtype=float), 2.0 * beta * beta, float(noise))
+    return GPPrediction(mean=mean, var=var)
+
+
+_PATHS = {"fused": _local_gp_fused, "parts": _local_gp_parts, "split": _local_gp_split}
+_AGREE: list[tuple[str, ...]] = []  # the probe's verdict, once per process
+
+
+def _compiled_paths() -> tuple[str, ...]:
+    """The paths of `local_gp` that give the split path's floats here, fastest first and
+    `split` last: asked once, on fixed random systems like the agent's (2-D and 3-D, 10
+    neighbours, near and far). On a machine whose numpy has its own SIMD exp (AVX-512),
+    numba's exp differs from it in the last bit on about 5 % of arguments, and scipy's
+    LAPACK from numpy's: there only `parts` agrees."""
+    if not _AGREE:
         probe = np.random.default_rng(0)  # a fixed probe, not a draw of any run
-        same = True
+        same = {"fused": True, "parts": True}
         for d in (2, 3):
             for scale in (1.0, 0.05):
                 m, k = 64, 10
                 args = (probe.uniform(0, 1, (m, d)) * scale,
                         probe.uniform(0, 1, (m, k, d)) * scale, probe.normal(size=(m, k)),
-                        probe.normal(size=m), probe.normal(size=(m, k)))
-                q, x, y, pq, pt = args
-                mean, var = gp_kernels.local_gp_fused(q, x, y, pq, pt, 2.0 * 0.05 * 0.05,
-                                                      1e-3)
-                ref = _local_gp_split(q, x, y, pq, pt, 0.05, 1e-3)
-                same &= (np.array_equal(mean, ref.mean, equal_nan=True)
-                         and np.array_equal(var, ref.var, equal_nan=True))
-        _FUSED.append(bool(same))
-    return _FUSED[0]
+                        probe.normal(size=m), probe.normal(size=(m, k)), 0.05, 1e-3)
+                ref = _local_gp_split(*args)
+                for name in same:
+                    got = _PATHS[name](*args)
+                    same[name] &= (np.array_equal(got.mean, ref.mean, equal_nan=True)
+                                   and np.array_equal(got.var, ref.var, equal_nan=True))
+        _AGREE.append(tuple(name for name, ok in same.items() if ok) + ("split",))
+    return _AGREE[0]
 
 
 def local_gp_reference(query: np.ndarray, train_x: np.ndarray, train_y: np.ndarray,

@@ -3,7 +3,10 @@
 Only subtractions, squares, sums of two or three squares in coordinate order (numpy's
 ``sum(axis=-1)`` of so few numbers adds them in order), one division and copies: IEEE
 operations that numba performs exactly as numpy does. The einsum, exp and solve between
-them stay numpy's.
+them stay numpy's. Three kernels go further, each used only where a probe at first use
+finds it gives numpy's floats (`exploration.local_gp`): `kernel_arguments` and
+`posterior_sums` repeat einsum's order of summation around numpy's exp and solve, and
+`local_gp_fused` also does the exp and the solve (numba's, through scipy's LAPACK).
 """
 
 from __future__ import annotations
@@ -82,6 +85,50 @@ def _sq_dist(train_x, a, i, j):
         return d0 * d0 + d1 * d1
     d2 = train_x[a, i, 2] - train_x[a, j, 2]
     return (d0 * d0 + d2 * d2) + d1 * d1
+
+
+@njit(cache=True)
+def kernel_arguments(query, train_x, two_beta_sq: float):
+    """`exp_arguments` straight from the points: the square distances formed in place, in
+    `_sq_dist`'s order (einsum's here, which a probe checks), with no (m, k, k, d)
+    differences. For machines whose exp or LAPACK is not numba's: numpy's exp and solve
+    run between this, `systems` and `posterior_sums`."""
+    m, k, d = train_x.shape
+    out = np.empty(m * k * k + m * k)
+    p = 0
+    for a in range(m):
+        for i in range(k):
+            for j in range(k):
+                out[p] = -_sq_dist(train_x, a, i, j) / two_beta_sq
+                p += 1
+    for a in range(m):
+        for i in range(k):
+            s = 0.0
+            for c in range(d):
+                diff = train_x[a, i, c] - query[a, c]
+                s = diff * diff if c == 0 else s + diff * diff
+            out[p] = -s / two_beta_sq
+            p += 1
+    return out
+
+
+@njit(cache=True)
+def posterior_sums(prior_query, k_star, sol):
+    """mean = V̂ + k*·sol₀ and var = max(1 - k*·sol₁, 0) (NaN stays NaN), the sums as
+    `local_gp_fused` forms them (einsum's over a strided operand, from left to right)."""
+    m, k = k_star.shape
+    mean = np.empty(m)
+    var = np.empty(m)
+    for a in range(m):
+        acc0 = 0.0
+        acc1 = 0.0
+        for i in range(k):
+            acc0 += k_star[a, i] * sol[a, i, 0]
+            acc1 += k_star[a, i] * sol[a, i, 1]
+        mean[a] = prior_query[a] + (acc0 + 0.0)
+        v = 1.0 - (acc1 + 0.0)
+        var[a] = v if (v > 0.0 or v != v) else 0.0
+    return mean, var
 
 
 @njit(cache=True)
