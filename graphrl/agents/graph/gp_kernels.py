@@ -29,10 +29,30 @@ def pair_differences(train_x):
 
 
 @njit(cache=True)
+def _query_sq_dist(train_x, query, a, i):
+    # |x_i - q|² in coordinate order, as numpy's sum(axis=-1) of so few numbers adds it
+    s = 0.0
+    for c in range(train_x.shape[2]):
+        diff = train_x[a, i, c] - query[a, c]
+        s = diff * diff if c == 0 else s + diff * diff
+    return s
+
+
+@njit(cache=True)
+def _k_star_arguments(out, p, train_x, query, two_beta_sq):
+    # -|x_i - q|² / (2β²) of every system's training points, into out[p:]
+    m, k, _ = train_x.shape
+    for a in range(m):
+        for i in range(k):
+            out[p] = -_query_sq_dist(train_x, query, a, i) / two_beta_sq
+            p += 1
+
+
+@njit(cache=True)
 def exp_arguments(sq, train_x, query, two_beta_sq: float):
     """``-sq / (2β²)`` (m*k*k values), then ``-|x_i - q|² / (2β²)`` (m*k), in one array:
     the arguments of `se_kernel` for the Gram matrices and for k*."""
-    m, k, d = train_x.shape
+    m, k, _ = train_x.shape
     out = np.empty(m * k * k + m * k)
     p = 0
     for a in range(m):
@@ -40,14 +60,7 @@ def exp_arguments(sq, train_x, query, two_beta_sq: float):
             for j in range(k):
                 out[p] = -sq[a, i, j] / two_beta_sq
                 p += 1
-    for a in range(m):
-        for i in range(k):
-            s = 0.0
-            for c in range(d):
-                diff = train_x[a, i, c] - query[a, c]
-                s = diff * diff if c == 0 else s + diff * diff
-            out[p] = -s / two_beta_sq
-            p += 1
+    _k_star_arguments(out, p, train_x, query, two_beta_sq)
     return out
 
 
@@ -93,23 +106,13 @@ def kernel_arguments(query, train_x, two_beta_sq: float):
     `_sq_dist`'s order (einsum's here, which a probe checks), with no (m, k, k, d)
     differences. For machines whose exp or LAPACK is not numba's: numpy's exp and solve
     run between this, `systems` and `posterior_sums`."""
-    m, k, d = train_x.shape
-    out = np.empty(m * k * k + m * k)
-    p = 0
+    m, k, _ = train_x.shape
+    sq = np.empty((m, k, k))
     for a in range(m):
         for i in range(k):
             for j in range(k):
-                out[p] = -_sq_dist(train_x, a, i, j) / two_beta_sq
-                p += 1
-    for a in range(m):
-        for i in range(k):
-            s = 0.0
-            for c in range(d):
-                diff = train_x[a, i, c] - query[a, c]
-                s = diff * diff if c == 0 else s + diff * diff
-            out[p] = -s / two_beta_sq
-            p += 1
-    return out
+                sq[a, i, j] = _sq_dist(train_x, a, i, j)
+    return exp_arguments(sq, train_x, query, two_beta_sq)
 
 
 @njit(cache=True)
@@ -138,7 +141,7 @@ def local_gp_fused(query, train_x, train_y, prior_query, prior_train, two_beta_s
     operations in the same order as its numpy calls (einsum's sums as `_sq_dist` says and,
     over a strided operand, from left to right; exp; LAPACK's gesv, which numba calls
     through scipy). `exploration.local_gp` uses it only after a probe came out equal."""
-    m, k, d = train_x.shape
+    m, k, _ = train_x.shape
     mean = np.empty(m)
     var = np.empty(m)
     gram = np.empty((k, k))
@@ -150,11 +153,7 @@ def local_gp_fused(query, train_x, train_y, prior_query, prior_train, two_beta_s
                 e = np.exp(-_sq_dist(train_x, a, i, j) / two_beta_sq)
                 gram[i, j] = e + noise if i == j else e
         for i in range(k):
-            s = 0.0
-            for c in range(d):
-                diff = train_x[a, i, c] - query[a, c]
-                s = diff * diff if c == 0 else s + diff * diff
-            e = np.exp(-s / two_beta_sq)
+            e = np.exp(-_query_sq_dist(train_x, query, a, i) / two_beta_sq)
             k_star[i] = e
             rhs[i, 0] = train_y[a, i] - prior_train[a, i]
             rhs[i, 1] = e
