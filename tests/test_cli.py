@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
@@ -76,6 +77,11 @@ def test_metrics_schema(compose_cfg, tmp_path):
     assert str(table.schema.field("task").type) == "string"
     meta = json.loads((tmp_path / "run.json").read_text())
     assert meta["seed"] == 0 and meta["config"]["task"]["penalty"] == 400.0
+    # what besides config and seed decides the floats, for comparing runs across machines
+    floats = meta["floats"]
+    assert floats["numpy"] == np.__version__ and floats["scipy"] and floats["numba"]
+    assert floats["gp_path"] in ("fused", "parts", "split")  # the graph agent asked the probe
+    assert isinstance(floats["numpy_simd"], list) and floats["cpu"]
     assert not list(tmp_path.glob(".*.tmp"))  # no temporary files left behind
 
 

@@ -38,6 +38,7 @@ from graphrl.analysis.results import (
 )
 from graphrl.app import config
 from graphrl.app.config import plain
+from graphrl.app.provenance import float_environment
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import OMPLPlannerParams, label, require_ompl
 from graphrl.planners_known_map.policy import PATH_TABLE, WaypointPolicy
@@ -144,6 +145,7 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
         "overrides": (list(HydraConfig.get().overrides.task)
                       if HydraConfig.initialized() else []),
         "python": platform.python_version(), "numpy": np.__version__,
+        "floats": float_environment(),
         "status": COMPLETED, "seed": seed, "task": task.name, "agent": agent_label,
         "known_map": True, "config": plain(cfg), "oracle": oracle_meta,
         "final_return": last["eval_return"],

@@ -40,6 +40,7 @@ from graphrl.analysis.results import (
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.app.progress import RunProgress
+from graphrl.app.provenance import float_environment
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import is_planner, require_ompl
 from graphrl.planners_known_map.policy import PATH_TABLE
@@ -330,6 +331,7 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
             "reached_goal": last.get("eval_reached_goal"), "n_nodes": last.get("n_nodes"),
             "training_time": agent.training_time, "episodes": agent.episode,
             "wall_time": wall, "python": platform.python_version(), "numpy": np.__version__,
+            "floats": float_environment(),  # what else decides the floats (provenance.py)
         }
 
     try:

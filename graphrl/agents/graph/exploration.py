@@ -87,6 +87,11 @@ def _local_gp_fused(query, train_x, train_y, prior_query, prior_train, beta, noi
     return GPPrediction(mean=mean, var=var)
 
 
+def gp_path() -> str | None:
+    """The path `local_gp` takes in 2-D and 3-D in this process (None: not asked yet)."""
+    return _AGREE[0][0] if _AGREE else None
+
+
 _PATHS = {"fused": _local_gp_fused, "parts": _local_gp_parts, "split": _local_gp_split}
 _AGREE: list[tuple[str, ...]] = []  # the probe's verdict, once per process
 
