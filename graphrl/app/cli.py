@@ -414,6 +414,11 @@ _MODE_SOURCES = ("hydra.mode", "hydra.searchpath")
 _CONFIG_FLAGS = ("--config-dir", "-cd", "--config-path", "-cp", "--config-name", "-cn")
 
 
+def _override_keys(args: list[str]) -> list[str]:
+    """The key each argument overrides (`+a.b=1` and `~a.b` -> `a.b`)."""
+    return [a.split("=", 1)[0].lstrip("+~") for a in args]
+
+
 @contextlib.contextmanager
 def _mode_known(args: list[str]):
     """Hydra composes the whole config once only to read `hydra.mode` (`Hydra.get_mode`),
@@ -423,7 +428,7 @@ def _mode_known(args: list[str]):
     every run's start."""
     from hydra._internal.hydra import Hydra
 
-    keys = [a.split("=", 1)[0].lstrip("+~") for a in args]
+    keys = _override_keys(args)
     if (_multirun(args) or any(k in _MODE_SOURCES for k in keys)
             or any(a.startswith(_CONFIG_FLAGS) for a in args)
             or not callable(getattr(Hydra, "get_mode", None))):
@@ -789,7 +794,7 @@ def main() -> None:
         app()
     except SystemExit as done:
         args = sys.argv[1:]
-        if _multirun(args) or any(a.lstrip("+~").startswith("hydra.mode=") for a in args):
+        if _multirun(args) or "hydra.mode" in _override_keys(args):
             raise  # a sweep (or one asked for by its mode): exit normally
         code = done.code
         if code is not None and not isinstance(code, int):

@@ -19,18 +19,22 @@ from numba import njit
 TIE = 1e-9
 
 
+@njit(cache=True, inline="always")
+def _sq(pos, i, x):
+    # |x - pos[i]|², coordinates summed in order
+    s = 0.0
+    for j in range(pos.shape[1]):
+        diff = x[j] - pos[i, j]
+        s += diff * diff
+    return s
+
 
 @njit(cache=True)
 def sq_dist(pos, x):
     """Squared Euclidean distance of x (d,) to each row of pos (n, d)."""
-    n, d = pos.shape
-    out = np.empty(n)
-    for i in range(n):
-        s = 0.0
-        for j in range(d):
-            diff = x[j] - pos[i, j]
-            s += diff * diff
-        out[i] = s
+    out = np.empty(pos.shape[0])
+    for i in range(pos.shape[0]):
+        out[i] = _sq(pos, i, x)
     return out
 
 
@@ -45,14 +49,11 @@ def k_nearest(pos, queries, k: int):
     best_s = np.empty(kk)
     best_i = np.empty(kk, dtype=np.int64)
     ambiguous = False
-    d = pos.shape[1]
     for q in range(m):
         filled = 0
+        x = queries[q]
         for i in range(n):
-            v = 0.0  # sq_dist's sum, formed in place (no array per query)
-            for j in range(d):
-                diff = queries[q, j] - pos[i, j]
-                v += diff * diff
+            v = _sq(pos, i, x)  # sq_dist's sum, formed in place (no array per query)
             if filled == kk and v >= best_s[kk - 1]:
                 continue
             # insertion into the sorted buffer (ties keep the earlier index first)
