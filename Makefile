@@ -81,7 +81,8 @@ paper: install
 	$(BIN)/graphrl report outputs/figures
 
 # `paper`, then our extra experiments: the classic-world counterparts, the unknown goal at
-# 2700 s, the choice of ε for Algorithm 1 as written, the ablation and the node placement
+# 2700 s, the choice of ε for Algorithm 1 as written, the ablation, issue 15's 1800 s runs
+# (near_optimal) and the node placement
 figures: paper
 	$(BIN)/graphrl train -m experiment=fig3b_unknown_long
 	$(BIN)/graphrl plot $(EXP)/fig3b_unknown_long $(EXP)/fig3b/none_s* --out outputs/figures \
@@ -100,6 +101,9 @@ figures: paper
 	$(BIN)/graphrl train -m experiment=ablation
 	$(BIN)/graphrl plot $(EXP)/ablation --out outputs/figures --name ablation \
 		--statistic median --title "What each addition buys, 10 seeds (ablation)"
+	$(BIN)/graphrl train -m experiment=near_optimal
+	$(BIN)/graphrl plot $(EXP)/near_optimal --out outputs/figures --name near_optimal \
+		--title "Near-optimal at 1800 s: the graph agent against Algorithm 1, 10 seeds"
 	$(BIN)/graphrl placement $(EXP)/ablation/*/paper_s* \
 		$(EXP)/ablation/*/none_s* --out outputs/figures --name fig2_placement
 	$(if $(KNOWN_MAP),$(MAKE) known-map-figure)

@@ -467,6 +467,43 @@ def test_detours_lie_beside_only_the_path_edges_that_cost_more_than_planned(pudd
     assert sc.rng.bit_generator.state == plain.rng.bit_generator.state
 
 
+def test_goal_chords_run_to_the_goal_state_in_the_box_on_a_straight_final_leg(puddle_task):
+    """agent.shortcut_goal_chord: where the rest of the path is a straight leg to the goal,
+    the chord ends at the nearest goal state in the box (here the corner of the goal line
+    x + y = 1.9 and the wall x = 1), not at the node two ahead."""
+    prior = puddle_task.prior
+    g = StateGraph(2)
+    # seed 8's kind of final leg: nearly straight, its goal node left of the corner
+    leg = [[0.56, 0.374], [0.70, 0.541], [0.85, 0.72], [0.987, 0.913]]
+    for x in leg:
+        g.add_node(np.array(x), in_goal=bool(prior.in_goal(np.array(x))))
+    sc = ShortcutCandidates(prior, np.random.default_rng(0), g, _FixedPath(np.arange(4)),
+                            n=1, span=2, region="segment", goal_chord=True)
+    pos = g.positions
+    # the goal's own nearest state to p_0 lies outside the box (x > 1)
+    assert not prior.in_box(prior.goal.nearest_point(pos[0]))
+    np.testing.assert_allclose(sc._goal_in_box(pos[0]), [1.0, 0.9], atol=1e-5)
+    np.testing.assert_allclose(sc._goal_chord_end(pos), [1.0, 0.9], atol=1e-5)
+    # inside the box the goal's nearest state is the goal's own
+    np.testing.assert_allclose(sc._goal_in_box(np.array([0.8, 0.8])),
+                               prior.goal.nearest_point(np.array([0.8, 0.8])))
+    # a path that bends (round a puddle's end) is not a straight leg: p_{i+2} as before
+    assert sc._goal_chord_end(np.array([[0.3, 0.5], [0.5, 0.2], [0.987, 0.913]])) is None
+    # the candidates from p_0 lie between p_1 and the chord p_0 -> corner
+    a, m, corner = pos[0], pos[1], np.array([1.0, 0.9])
+    u = (corner - a) / np.linalg.norm(corner - a)
+    side = np.cross(u, m - a)
+    for _ in range(50):
+        for p in sc.candidates(0):
+            s = np.cross(u, p - a)
+            assert 0.0 <= s / side <= 1.0 + 1e-9
+    # off, the same draws give the chord to p_2
+    off = ShortcutCandidates(prior, np.random.default_rng(3), g, _FixedPath(np.arange(4)),
+                             n=1, span=2, region="segment")
+    sc.rng, sc.goal_chord = np.random.default_rng(3), False
+    np.testing.assert_array_equal(sc.candidates(0), off.candidates(0))
+
+
 @pytest.mark.parametrize("region", ["triangle", "segment_or_triangle",
                                     "segment_or_triangle_sides"])
 def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task,

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
@@ -164,6 +165,40 @@ def test_a_switch_added_since_a_run_counts_as_what_the_run_did(finished, tmp_pat
     off.agent.shortcut_new_states, on.agent.shortcut_new_states = False, True
     assert run_completed(copy, off)
     assert not run_completed(copy, on)
+
+
+def test_a_resumed_sweep_after_a_new_switch_is_one_group_in_the_tables(finished, tmp_path):
+    """A sweep resumed after a switch (off) was added keeps its old runs; `graphrl summary`
+    and `plot` then group them with the new ones by the config as today's code reads it."""
+    import shutil
+
+    from graphrl.app.main import upgraded_config
+
+    _, run = finished
+    sweep = tmp_path / "sweep"
+    for seed in (0, 1):
+        copy = sweep / f"graph_s{seed}"
+        shutil.copytree(run, copy)
+        meta = json.loads((copy / "run.json").read_text())
+        meta["seed"] = meta["config"]["seed"] = seed
+        if seed == 0:  # made before `shortcut_final_spacing` existed: ran without it
+            del meta["config"]["agent"]["shortcut_final_spacing"]
+        else:
+            meta["config"]["agent"]["shortcut_final_spacing"] = None
+        (copy / "run.json").write_text(json.dumps(meta))
+        metrics = pq.read_table(copy / "metrics.parquet")
+        i = metrics.schema.get_field_index("seed")
+        seeds = pa.array([seed] * metrics.num_rows, type=metrics.schema.field(i).type)
+        pq.write_table(metrics.set_column(i, metrics.schema.field(i), seeds),
+                       copy / "metrics.parquet")
+    # the raw configs differ in the key one of them lacks
+    assert "shortcut_final_spacing" in collect_runs([sweep]).group.iloc[0]
+    runs = collect_runs([sweep], normalise=upgraded_config)
+    assert runs.group.unique().tolist() == ["graph"] and runs.seed.nunique() == 2
+    proc = subprocess.run([GRAPHRL, "summary", str(sweep)], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "[agent.shortcut_final_spacing" not in proc.stdout
 
 
 @pytest.mark.parametrize("once, repeat", [(False, "every_step"), (True, "once")])

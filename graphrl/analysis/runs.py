@@ -35,6 +35,7 @@ MAX_NAMED_KEYS = 3
 MAX_VALUE_CHARS = 40
 
 Warn = Callable[[str], None]
+Normalise = Callable[[dict], dict]
 
 
 def _stderr(message: str) -> None:
@@ -58,9 +59,12 @@ class Unfinished(Exception):
     """A run that did not complete: skipped unless asked for."""
 
 
-def load_run_frame(run_dir: Path, include_unfinished: bool = False) -> pd.DataFrame:
+def load_run_frame(run_dir: Path, include_unfinished: bool = False,
+                   normalise: Normalise | None = None) -> pd.DataFrame:
     """One run's evaluations with its run_dir, wall time, config fingerprint and oracle
-    flag; RunFileError if a file is broken, Unfinished if the run did not complete."""
+    flag; RunFileError if a file is broken, Unfinished if the run did not complete.
+    `normalise` maps a stored config to the form it is compared in (the app's: a run made
+    before a switch existed reads as the run with that switch at what it did then)."""
     run_dir = Path(run_dir)
     meta_path, metrics_path = run_dir / "run.json", run_dir / "metrics.parquet"
     meta: dict[str, Any] = read_json(meta_path) if meta_path.exists() else {}
@@ -83,6 +87,8 @@ def load_run_frame(run_dir: Path, include_unfinished: bool = False) -> pd.DataFr
     wall = meta.get("wall_time")
     df["run_wall_time"] = float(wall) if isinstance(wall, (int, float)) else df["wall_time"].max()
     config = meta.get("config")
+    if isinstance(config, dict) and normalise is not None:
+        config = normalise(config)
     df["config_fingerprint"] = fingerprint(config, GROUP_IGNORES) if isinstance(config, dict) \
         else ""
     oracle = meta.get("oracle") if isinstance(meta.get("oracle"), dict) else {}
@@ -99,16 +105,17 @@ def load_run_frame(run_dir: Path, include_unfinished: bool = False) -> pd.DataFr
 
 
 def collect(paths: Iterable[Path], include_unfinished: bool = False,
-            warn: Warn = _stderr) -> pd.DataFrame:
-    """Every run under paths, grouped (column `group`). A path that is itself a run and is
-    broken raises RunFileError; broken runs below a directory are skipped with a warning."""
+            warn: Warn = _stderr, normalise: Normalise | None = None) -> pd.DataFrame:
+    """Every run under paths, grouped (column `group`) by their configs as `normalise`
+    maps them. A path that is itself a run and is broken raises RunFileError; broken runs
+    below a directory are skipped with a warning."""
     frames, configs = [], {}
     for root in paths:
         root = Path(root)
         single = is_run_dir(root)
         for d in run_dirs(root):
             try:
-                df = load_run_frame(d, include_unfinished)
+                df = load_run_frame(d, include_unfinished, normalise)
             except RunFileError as err:
                 if single:
                     raise

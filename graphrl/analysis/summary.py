@@ -27,14 +27,16 @@ def metrics_files(root: Path) -> list[Path]:
 
 
 def collect_runs(paths: Iterable[Path], include_unfinished: bool = False,
-                 warn=None) -> pd.DataFrame:
+                 warn=None, normalise=None) -> pd.DataFrame:
     """Every completed run under the given run or sweep directories, as one frame
     (COLLECTED_SCHEMA columns plus run_wall_time, the run's wall time from run.json, and
     `group`: runs of one config but the seed, named by the keys in which groups differ).
-    Unfinished and broken runs below a directory are skipped with a warning line each."""
+    Unfinished and broken runs below a directory are skipped with a warning line each.
+    `normalise`: see `runs.collect`."""
     from graphrl.analysis.runs import collect
 
-    return collect(paths, include_unfinished, **({"warn": warn} if warn else {}))
+    return collect(paths, include_unfinished, normalise=normalise,
+                   **({"warn": warn} if warn else {}))
 
 
 def collected_table(runs: pd.DataFrame) -> pa.Table:

@@ -520,6 +520,7 @@ INCLUDE_UNFINISHED = typer.Option(
 def _collect(paths: list[Path], include_unfinished: bool):
     """The runs under paths, grouped; one line naming a broken file given as a run."""
     from graphrl.analysis.summary import collect_runs
+    from graphrl.app.main import upgraded_config
     from graphrl.params import ConfigError
 
     for p in paths:
@@ -527,7 +528,8 @@ def _collect(paths: list[Path], include_unfinished: bool):
             fail(f"path {str(p)!r} does not exist")
     try:
         runs = collect_runs(paths, include_unfinished,
-                            warn=lambda message: typer.echo(message, err=True))
+                            warn=lambda message: typer.echo(message, err=True),
+                            normalise=upgraded_config)
     except ConfigError as err:
         fail(str(err))
     if runs.empty:

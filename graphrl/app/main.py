@@ -20,6 +20,7 @@ import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
 
 from graphrl import oracle as oracle_lib
 from graphrl.agents import agent_kind, make_agent, make_policy
@@ -199,7 +200,7 @@ def run_completed(run_dir: Path, cfg: DictConfig | dict) -> bool:
         return False
     # a switch added since the run was made counts as what the run did (`_upgrade`): a
     # new addition that is off leaves every finished run valid
-    stored = plain(_upgrade(OmegaConf.create(meta["config"])))
+    stored = upgraded_config(meta["config"])
     return fingerprint(stored, RESUME_IGNORES) == fingerprint(plain(cfg), RESUME_IGNORES)
 
 
@@ -425,6 +426,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("new_states_only", False)
         cfg.agent.setdefault("shortcut_spacing", None)
         cfg.agent.setdefault("shortcut_final_spacing", None)
+        cfg.agent.setdefault("shortcut_goal_chord", False)
         # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093
         once = cfg.agent.pop("goal_bias_once", False)
         cfg.agent.setdefault("goal_bias_repeat", "once" if once else "every_step")
@@ -440,6 +442,17 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.task.setdefault("oracle_corridor", [])
         cfg.task.setdefault("oracle_corridor_pad", 0.2)
     return cfg
+
+
+def upgraded_config(config: dict) -> dict:
+    """A stored run config as today's code reads it, for comparing runs: a run made before
+    a switch existed has that switch at what the run did then (`_upgrade`), so a sweep
+    resumed after the switch was added is one group, not two. A config without the keys
+    the upgrade reads (not written by `graphrl train`) is compared as it is."""
+    try:
+        return plain(_upgrade(OmegaConf.create(config)))
+    except OmegaConfBaseException:
+        return config
 
 
 def load_run(run_dir: Path, unfinished_ok: bool = False) -> tuple[DictConfig, dict]:

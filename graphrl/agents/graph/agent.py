@@ -78,7 +78,8 @@ class GraphAgent:
                                              params.shortcut_new_states,
                                              params.shortcut_region,
                                              params.shortcut_detours,
-                                             params.shortcut_spacing)
+                                             params.shortcut_spacing,
+                                             params.shortcut_goal_chord)
                           if params.shortcut_candidates > 0 else None)
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)

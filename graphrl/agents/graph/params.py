@@ -31,6 +31,7 @@ class GraphAgentParams:
     shortcut_detours: bool    # ... and a detour beside a path edge that cost more than r̂
     shortcut_spacing: float | None  # ... each farther than this from the path's nodes (None: δ)
     shortcut_final_spacing: float | None  # ... and this once the schedules end (None: as above)
+    shortcut_goal_chord: bool  # ... on a straight final leg, chords to the goal state in the box
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked

@@ -139,3 +139,8 @@ shortcut_spacing: 0.01
 # episode 150 on every seed (100-125 episodes), so there it changes nothing then. null:
 # shortcut_spacing throughout. README, "Finer shortcuts once the schedules end".
 shortcut_final_spacing: ${controller.delta}
+# On a straight final leg (the rest of the best path at most 1 % longer than the straight
+# line to the nearest goal state in the box), the shortcut chord runs to that goal state
+# instead of to p_{i+2}: a leg whose goal node sits beside the best end otherwise moves
+# there only node by node (`puddle` seed 8, README "Near-optimal at 1800 s").
+shortcut_goal_chord: false

@@ -28,6 +28,15 @@ triangle that shortens the path cuts into the puddle.
 
 With `detours`, a path edge whose observed cost exceeded its planned duration also gets a
 candidate beside it (`_detour`): the one move outwards, where the shortcuts only move inwards.
+
+With `goal_chord`, where the rest of the best path from p_i is a straight leg to the goal
+(at most GOAL_CHORD_SLACK longer than the straight line from p_i to the nearest goal state
+in the box), the chord runs from p_i to that goal state instead of to p_{i+2}. Chords
+between the path's own nodes straighten a leg only towards the line through its ends, and
+its end in the goal is itself a node placed by a step: a leg whose goal node lies beside
+the best end (`puddle` seed 8: the corner of the goal line and the box's wall) moves there
+only by a slow relaxation, node by node. The goal state in the box is the agent's to
+compute: the goal region and the box are both part of what it is given.
 """
 
 from __future__ import annotations
@@ -40,6 +49,13 @@ from graphrl.tasks.base import Prior
 
 # fractions drawn per candidate when a candidate must be a new state
 NEW_STATE_DRAWS = 8
+# goal_chord: the rest of the path counts as a straight leg when it is at most this much
+# longer than the straight line to the goal (seed 8's final leg: 0.3 %; around a puddle's
+# end a path is several % longer than its chord)
+GOAL_CHORD_SLACK = 0.01
+# Dykstra's alternating projections onto the goal and the box: the nearest goal state in
+# the box, to well under δ for a half-plane or a box goal
+GOAL_IN_BOX_ITERATIONS = 50
 
 
 REGIONS = ("segment", "triangle", "segment_or_triangle", "segment_or_triangle_sides")
@@ -80,7 +96,7 @@ class ShortcutCandidates:
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
                  planners: GraphPlanners, n: int, span: int, new_states: bool = False,
                  region: str = "segment", detours: bool = False,
-                 spacing: float | None = None) -> None:
+                 spacing: float | None = None, goal_chord: bool = False) -> None:
         if region not in REGIONS:
             raise ValueError(f"shortcut region {region!r}: allowed are {', '.join(REGIONS)}")
         self.prior, self.rng, self.graph, self.planners = prior, rng, graph, planners
@@ -89,6 +105,7 @@ class ShortcutCandidates:
         self.span = span    # the chord p_i -> p_{i+k} skips up to this many nodes
         self.new_states = new_states  # only candidates farther than δ from every node
         self.detours = detours  # also a detour beside x's path edge where it cost more than r̂
+        self.goal_chord = goal_chord and prior.goal_known  # chords to the goal on a final leg
         # a candidate this near a or m (or, with new_states, any node) is not a new state;
         # never less than δ, within which an arrival is that node (line 20)
         delta = prior.controller.delta
@@ -113,7 +130,10 @@ class ShortcutCandidates:
             return none
         pos = self.graph.positions
         a, m = pos[path[i]], pos[path[i + 1]]
-        if i + 2 < len(path):
+        b = self._goal_chord_end(pos[path[i:]]) if self.goal_chord else None
+        if b is not None:
+            pass
+        elif i + 2 < len(path):
             # span 2 draws nothing, so its candidates are the same as before the switch
             k = 2 if self.span == 2 else int(self.rng.integers(2, self.span + 1))
             b = pos[path[min(i + k, len(path) - 1)]]
@@ -135,6 +155,29 @@ class ShortcutCandidates:
             pts = np.vstack([pts, self._detour(x, int(path[i + 1]), a, m, draws)])
         self.proposed += len(pts)
         return pts
+
+    def _goal_chord_end(self, rest: np.ndarray) -> np.ndarray | None:
+        """The nearest goal state in the box to rest[0], if the path `rest` (from p_i to its
+        end) is a straight leg to it; else None."""
+        a = rest[0]
+        g = self._goal_in_box(a)
+        chord = float(self.prior.distance(a, g))
+        length = float(np.sum(self.prior.distance(rest[:-1], rest[1:])))
+        return g if chord > 0.0 and length <= (1.0 + GOAL_CHORD_SLACK) * chord else None
+
+    def _goal_in_box(self, a: np.ndarray) -> np.ndarray:
+        goal, lo, hi = self.prior.goal, self.prior.lo, self.prior.hi
+        x = goal.nearest_point(a)
+        if bool(self.prior.in_box(x)):
+            return x
+        # Dykstra: alternate the box's and the goal's projections with their corrections
+        x, p, q = np.asarray(a, dtype=float), 0.0, 0.0
+        for _ in range(GOAL_IN_BOX_ITERATIONS):
+            y = np.clip(x + p, lo, hi)
+            p = x + p - y
+            x = goal.nearest_point(y + q)
+            q = y + q - x
+        return np.clip(x, lo, hi)
 
     def _detour(self, x: int, y: int, a: np.ndarray, m: np.ndarray, k: int) -> np.ndarray:
         """A state beside the path edge x -> y where its observed reward fell short of r̂.
