@@ -42,17 +42,61 @@ GRAPHRL = str(Path(sys.executable).parent / "graphrl")
 
 
 # runs ----------------------------------------------------------------------------------------
+# how often a run's processes' memory high-water marks are read
+PEAK_POLL_S = 0.01
+
+
+def _tree(pid: int) -> list[int]:
+    """pid and its descendants (a sweep's workers), as /proc lists them now."""
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        for children in Path(f"/proc/{p}/task").glob("*/children"):
+            try:
+                todo += [int(c) for c in children.read_text().split()]
+            except OSError:  # the task ended meanwhile
+                pass
+    return out
+
+
+def _high_water_mb(pid: int) -> float:
+    """VmHWM of one process (MB), 0 once it has gone."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError):
+        pass
+    return 0.0
+
+
 def timed_process(args: list[str]) -> tuple[float, float]:
-    """Wall time (s) and peak resident memory (MB) of one graphrl process."""
+    """Wall time (s) and peak resident memory (MB) of one graphrl process (of its largest
+    process, for a sweep with workers).
+
+    Not the child's ru_maxrss: a child forked from this process starts with this
+    process's pages mapped, and Linux keeps that high-water mark through exec, so every
+    run would report at least this benchmark's own size (355 MB after the scaling part,
+    for runs of 290-330 MB). VmHWM belongs to the process's own image after exec; it is
+    read every PEAK_POLL_S until the process ends (a peak in its last few ms can be
+    missed, and the wall time can be up to PEAK_POLL_S late).
+    """
     t0 = time.perf_counter()
     proc = subprocess.Popen([GRAPHRL, *args], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
-    _, status, usage = os.wait4(proc.pid, 0)  # this child's own peak, not the maximum so far
+    peak = 0.0
+    while True:
+        peak = max([peak, *(_high_water_mb(p) for p in _tree(proc.pid))])
+        done, status = os.waitpid(proc.pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(PEAK_POLL_S)
     wall = time.perf_counter() - t0
     proc.returncode = os.waitstatus_to_exitcode(status)
     if proc.returncode:
         raise SystemExit(f"error: graphrl {' '.join(args)} exited {proc.returncode}")
-    return wall, usage.ru_maxrss / 1024.0
+    return wall, peak
 
 
 def bench_runs(repeat: int, sweep: bool) -> pd.DataFrame:
