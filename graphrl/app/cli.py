@@ -287,14 +287,19 @@ def _one_line(err: BaseException) -> str:
     return re.sub(r" \w+_schema\b", "", " ".join(parts))
 
 
-def _workers() -> list[int]:
-    """The joblib (loky) worker processes of this process (Linux /proc; none elsewhere)."""
+def child_pids(pid: int | str = "self") -> set[int]:
+    """The child processes of `pid` (Linux /proc; none elsewhere)."""
     pids = set()
-    for children in Path("/proc/self/task").glob("*/children"):
+    for children in Path(f"/proc/{pid}/task").glob("*/children"):
         with contextlib.suppress(OSError):
             pids.update(int(p) for p in children.read_text().split())
+    return pids
+
+
+def _workers() -> list[int]:
+    """The joblib (loky) worker processes of this process (Linux /proc; none elsewhere)."""
     out = []
-    for pid in sorted(pids):
+    for pid in sorted(child_pids()):
         with contextlib.suppress(OSError):
             if b"popen_loky" in Path(f"/proc/{pid}/cmdline").read_bytes():
                 out.append(pid)

@@ -130,16 +130,8 @@ class ShortcutCandidates:
             return none
         pos = self.graph.positions
         a, m = pos[path[i]], pos[path[i + 1]]
-        b = self._goal_chord_end(pos[path[i:]]) if self.goal_chord else None
-        if b is not None:
-            pass
-        elif i + 2 < len(path):
-            # span 2 draws nothing, so its candidates are the same as before the switch
-            k = 2 if self.span == 2 else int(self.rng.integers(2, self.span + 1))
-            b = pos[path[min(i + k, len(path) - 1)]]
-        elif self.prior.goal_known:
-            b = self.prior.goal.nearest_point(a)
-        else:
+        b = self._chord_end(path, i)
+        if b is None:
             return none
         draws = self.n * (NEW_STATE_DRAWS if self.new_states else 1)
         if self.region == "triangle":
@@ -155,6 +147,22 @@ class ShortcutCandidates:
             pts = np.vstack([pts, self._detour(x, int(path[i + 1]), a, m, draws)])
         self.proposed += len(pts)
         return pts
+
+    def _chord_end(self, path: np.ndarray, i: int) -> np.ndarray | None:
+        """Where the chord from p_i ends: the goal state (goal_chord, on a straight final
+        leg), else p_{i+k}, else past the path's last node the nearest goal state."""
+        pos = self.graph.positions
+        if self.goal_chord:
+            end = self._goal_chord_end(pos[path[i:]])
+            if end is not None:
+                return end
+        if i + 2 < len(path):
+            # span 2 draws nothing, so its candidates are the same as before the switch
+            k = 2 if self.span == 2 else int(self.rng.integers(2, self.span + 1))
+            return pos[path[min(i + k, len(path) - 1)]]
+        if self.prior.goal_known:
+            return self.prior.goal.nearest_point(pos[path[i]])
+        return None
 
     def _goal_chord_end(self, rest: np.ndarray) -> np.ndarray | None:
         """The nearest goal state in the box to rest[0], if the path `rest` (from p_i to its
