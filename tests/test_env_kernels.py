@@ -82,6 +82,36 @@ def test_arm_hold_is_bit_identical(compose_cfg) -> None:
     assert blocked > 100  # the collision branch was exercised
 
 
+@pytest.mark.parametrize("task", ["arm3", "arm3_blocked"])
+def test_compiled_collisions_are_numpy_s(compose_cfg, task) -> None:
+    """`collides` (compiled, the oracle's obstacle test) against `collides_reference`:
+    random configurations in the joint box, and configurations on the boundary of a
+    contact (bisected along random moves, where rounding would show)."""
+    from graphrl.app.main import build_run_task
+    from graphrl.tasks.arm import collides, collides_reference
+
+    world = build_run_task(compose_cfg(f"task={task}"), label=task).make_world(
+        np.random.default_rng(0))
+    args = (world.body, world.obstacles.lo, world.obstacles.hi)
+    rng = np.random.default_rng(7)
+    q = rng.uniform(world.lo, world.hi, (200_000, 3))
+    hit = collides(q, *args)
+    np.testing.assert_array_equal(hit, collides_reference(q, *args))
+    assert 0.05 < hit.mean() < 0.95
+    # boundary configurations: bisect between a free and a colliding configuration
+    a, b = q[~hit][:2000], q[hit][:2000]
+    for _ in range(40):
+        m = (a + b) / 2
+        inside = collides_reference(m, *args)
+        a, b = np.where(inside[:, None], a, m), np.where(inside[:, None], m, b)
+    edge = np.concatenate([a, b])
+    np.testing.assert_array_equal(collides(edge, *args), collides_reference(edge, *args))
+    for shape in [(3,), (4, 5, 3)]:
+        x = rng.uniform(world.lo, world.hi, shape)
+        assert np.shape(collides(x, *args)) == shape[:-1]
+        np.testing.assert_array_equal(collides(x, *args), collides_reference(x, *args))
+
+
 def test_tip_offset_is_bit_identical(compose_cfg) -> None:
     from graphrl.app.main import build_run_task
     from graphrl.tasks.arm import joint_positions

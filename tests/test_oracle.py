@@ -11,6 +11,7 @@ from graphrl.oracle.fmm import (
     grid_shape_for_resolution,
     interpolate,
     oracle_return,
+    solve_near_start,
     solve_time_to_goal,
 )
 
@@ -321,3 +322,32 @@ def test_a_cached_obstacle_oracle_is_read_without_saying_it_is_computed(compose_
     with caplog.at_level(logging.INFO, logger="graphrl.oracle"):
         assert optimal_return(cfg, task)["optimal_return"] == -1.5
     assert not [r for r in caplog.records if "oracle:" in r.getMessage()]
+
+
+def test_a_march_in_a_band_has_the_whole_march_s_values_near_the_start():
+    """solve_near_start marches only to NARROW_BAND x the estimate: the nodes it reaches
+    have the whole march's values bit for bit, and the oracle's return and descent are the
+    same; with an estimate far too low (free nodes next to the start beyond the band) it
+    marches the whole box."""
+    from graphrl.oracle.path import descend
+
+    start = np.array([0.25, 0.5])
+
+    def wall(p):
+        return (np.abs(p[:, 0] - 0.5) <= 0.01) & (p[:, 1] <= 0.7)
+
+    def cost(p):
+        return 1.0 + 2.0 * np.exp(-((p[:, 0] - 0.7) ** 2 + (p[:, 1] - 0.4) ** 2) / 0.02)
+
+    goal, shape = goal_x_at_least(0.9), (301, 301)
+    full, axes = solve_time_to_goal(cost, goal, *UNIT, shape, blocked=wall)
+    t0 = interpolate(full, axes, start)
+    band, _ = solve_near_start(cost, goal, *UNIT, shape, wall, start, bound=t0)
+    reached = np.isfinite(band)
+    assert 0.1 < reached.mean() < np.isfinite(full).mean()  # a band, not the box
+    np.testing.assert_array_equal(band[reached], full[reached])
+    assert interpolate(band, axes, start) == t0
+    np.testing.assert_array_equal(descend(band, axes, start), descend(full, axes, start))
+    # too low an estimate: the start lies beyond the band, so the whole box is marched
+    low, _ = solve_near_start(cost, goal, *UNIT, shape, wall, start, bound=0.1 * t0)
+    np.testing.assert_array_equal(low, full)

@@ -228,8 +228,10 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
                     else refined)
             if not np.isfinite(max(result["optimised_return"], path_return)):
                 best = grid_path  # neither path replays: the box around the grid's
+            achieved = max(result["optimised_return"], path_return)
             rows = subbox_study(task, np.asarray(best), task.oracle_corridor,
-                                pad=task.oracle_corridor_pad)
+                                pad=task.oracle_corridor_pad,
+                                bound=-achieved if np.isfinite(achieved) else None)
             result |= {"corridor": rows, "corridor_richardson": richardson(
                 [r["spacing"] for r in rows], [r["return"] for r in rows])}
         result |= agreement(result)

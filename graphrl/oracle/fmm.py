@@ -45,6 +45,7 @@ __all__ = [
     "grid_shape_for_resolution",
     "interpolate",
     "oracle_return",
+    "solve_near_start",
     "solve_time_to_goal",
 ]
 
@@ -86,6 +87,9 @@ def grid_shape_for_resolution(
 
 
 CHUNK = 1 << 20  # points per call: bounds the temporaries of fine 3-D grids
+# a finer grid marches to this multiple of a coarser grid's time at the start, not over
+# the whole box (on the arm about a fifth of the joint box lies below it)
+NARROW_BAND = 1.5
 
 
 def _eval_points(fn: PointFn, points: np.ndarray, name: str, dtype=float) -> np.ndarray:
@@ -106,6 +110,7 @@ def solve_time_to_goal(
     hi: Sequence[float],
     shape: Sequence[int],
     blocked: PointFn | None = None,
+    narrow: float = 0.0,
 ) -> tuple[np.ndarray, list[np.ndarray]]:
     """Time-to-goal ``T`` on the inclusive node grid covering the box ``[lo, hi]``.
 
@@ -114,7 +119,8 @@ def solve_time_to_goal(
     distance is negative inside the goal); ``blocked(points)`` returns a boolean ``(n,)`` mask
     (True = obstacle) or is ``None``. Returns ``(T, axes)``: ``T`` is a float array of
     ``shape`` with ``+inf`` at obstacle and unreachable nodes and 0 inside the goal; ``axes``
-    are the per-axis node coordinates.
+    are the per-axis node coordinates. With ``narrow > 0`` the front stops at that time:
+    nodes beyond it are ``+inf`` too, those before it have the values of the whole march.
     """
     lo_a, hi_a = _as_box(lo, hi)
     shape_t = tuple(int(s) for s in shape)
@@ -153,7 +159,7 @@ def solve_time_to_goal(
     speed[free] = 1.0 / cost[free]
     phi_m = np.ma.MaskedArray(np.where(free, phi, 1.0), mask=mask)
     try:
-        T_m = skfmm.travel_time(phi_m, speed, dx=dx, order=2)
+        T_m = skfmm.travel_time(phi_m, speed, dx=dx, order=2, narrow=narrow)
     except ValueError as exc:  # e.g. "the array phi contains no zero contour"
         raise ValueError(f"goal is not on the grid: scikit-fmm failed ({exc})") from exc
     T = np.ma.filled(np.ma.asarray(T_m, dtype=float), np.inf)
@@ -162,6 +168,51 @@ def solve_time_to_goal(
     T[mask] = np.inf
     T[in_goal] = 0.0
     return T, axes
+
+
+def solve_near_start(
+    cost_rate: PointFn,
+    goal_signed_distance: PointFn,
+    lo: Sequence[float],
+    hi: Sequence[float],
+    shape: Sequence[int],
+    blocked: PointFn | None,
+    start: Sequence[float],
+    bound: float | None,
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """`solve_time_to_goal`, marching only to NARROW_BAND x `bound` (an estimate of the
+    start's time, e.g. a coarser grid's) when one is given.
+
+    Fast marching fixes the nodes in the order of their times, so the nodes the band
+    reaches have exactly the values of the whole march; what the oracle reads of ``T`` (the
+    start's cell, then the steepest descent from its nearest node, always downhill) lies
+    below the start's time. Should any free node next to the start lie outside the band,
+    the whole box is marched instead: the result is the whole march's either way.
+    """
+    if bound is None or not np.isfinite(bound) or bound <= 0:
+        return solve_time_to_goal(cost_rate, goal_signed_distance, lo, hi, shape, blocked)
+    T, axes = solve_time_to_goal(cost_rate, goal_signed_distance, lo, hi, shape, blocked,
+                                 narrow=NARROW_BAND * float(bound))
+    if _free_neighbours_finite(T, axes, start, cost_rate, blocked):
+        return T, axes
+    return solve_time_to_goal(cost_rate, goal_signed_distance, lo, hi, shape, blocked)
+
+
+def _free_neighbours_finite(T: np.ndarray, axes: Sequence[np.ndarray], start: Sequence[float],
+                            cost_rate: PointFn, blocked: PointFn | None) -> bool:
+    """Whether every free node of the 3^d block around the start's nearest node (which holds
+    the start's cell) has a finite value."""
+    x0 = np.asarray(start, dtype=float).reshape(-1)
+    near = [int(np.argmin(np.abs(np.asarray(a) - s))) for a, s in zip(axes, x0, strict=True)]
+    block = [np.arange(max(i - 1, 0), min(i + 2, len(a))) for i, a in zip(near, axes,
+                                                                          strict=True)]
+    idx = np.stack([m.reshape(-1) for m in np.meshgrid(*block, indexing="ij")], axis=1)
+    values = T[tuple(idx.T)]
+    points = np.stack([np.asarray(axes[k])[idx[:, k]] for k in range(len(axes))], axis=1)
+    free = np.isfinite(np.asarray(cost_rate(points), dtype=float).reshape(-1))
+    if blocked is not None:
+        free &= ~np.asarray(blocked(points), dtype=bool).reshape(-1)
+    return bool(np.all(np.isfinite(values[free])))
 
 
 def interpolate(T: np.ndarray, axes: Sequence[np.ndarray], x: Sequence[float]) -> float:
@@ -252,7 +303,8 @@ def oracle_return(
     log = logging.getLogger("graphrl.oracle")  # a long solve says where it is
     for k, shp in enumerate(shapes):
         t0 = time.perf_counter()
-        T, axes = solve_time_to_goal(cost_rate, goal_signed_distance, lo_a, hi_a, shp, blocked)
+        T, axes = solve_near_start(cost_rate, goal_signed_distance, lo_a, hi_a, shp, blocked,
+                                   x0, times[-1] if times else None)
         log.info("oracle: fast marching, grid %d of %d (%s) solved in %.1f s", k + 1,
                  len(shapes), "x".join(map(str, shp)), time.perf_counter() - t0)
         try:

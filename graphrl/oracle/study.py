@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from graphrl.oracle.fmm import interpolate, solve_time_to_goal
+from graphrl.oracle.fmm import interpolate, solve_near_start
 from graphrl.oracle.path import descend
 from graphrl.oracle.progress import log
 
@@ -40,8 +40,10 @@ def grid_for_spacing(lo: np.ndarray, hi: np.ndarray,
 
 
 def subbox_study(task: Any, path: np.ndarray, spacings: Sequence[float],
-                 pad: float = 0.2) -> list[dict[str, Any]]:
+                 pad: float = 0.2, bound: float | None = None) -> list[dict[str, Any]]:
     """Fast marching in the padded box around `path` at each grid spacing (coarse to fine).
+    `bound`: an estimate of the start's time (the path's), to march the first grid in a
+    band (`solve_near_start`); each finer grid takes the one before it as its estimate.
 
     Rows: spacing, grid shape, -T(start) as a return, the grid path's smallest distance to
     a face of the sub-box that is not a joint limit, and the wall time.
@@ -54,8 +56,11 @@ def subbox_study(task: Any, path: np.ndarray, spacings: Sequence[float],
         low = np.where(top > prior.hi, np.maximum(prior.lo, lo - (top - hi)), lo)
         top = low + float(h) * (np.asarray(shape) - 1)
         t0 = time.perf_counter()
-        T, axes = solve_time_to_goal(task.cost_rate, prior.goal.signed_distance, low, top,
-                                     shape, task.blocked)
+        # marched in a band: the first grid's from the path's time, each finer grid's from
+        # the grid before it (the values are the whole march's either way)
+        T, axes = solve_near_start(task.cost_rate, prior.goal.signed_distance, low, top,
+                                   shape, task.blocked, prior.start,
+                                   -rows[-1]["return"] if rows else bound)
         value = interpolate(T, axes, prior.start)
         grid_path = descend(T, axes, prior.start)
         inner = [(k, a) for k, a in enumerate(low) if a > prior.lo[k] + 1e-12]

@@ -17,7 +17,7 @@ from graphrl.kdtree import kd_tree
 from graphrl.params import ConfigError, positive, vector
 from graphrl.tasks.base import HiddenEnvironment, compiled_or_reference_hold
 from graphrl.tasks.goals import GoalRegion
-from graphrl.tasks.kernels import arm_path, arm_path_reward, tip_offsets
+from graphrl.tasks.kernels import arm_collisions, arm_path, arm_path_reward, tip_offsets
 
 
 @dataclass(frozen=True)
@@ -156,7 +156,26 @@ def segments_meet_rectangles(a: np.ndarray, b: np.ndarray, lo: np.ndarray,
 
 
 def collides(q: np.ndarray, body: ArmBody, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Whether any link segment meets any rectangle; q (..., 3) -> (...)."""
+    """Whether any link segment meets any rectangle; q (..., 3) -> (...).
+
+    Compiled (`kernels.arm_collisions`: `joint_positions` and `segments_meet_rectangles`
+    operation by operation, numpy's cos and sin): the oracle asks it of every grid node,
+    tens of millions on the arm's fine grids. `collides_reference` is the numpy original.
+    """
+    q = np.asarray(q, dtype=float)
+    if len(lo) == 0:
+        return np.zeros(q.shape[:-1], dtype=bool)
+    angles = np.cumsum(q.reshape(-1, q.shape[-1]), axis=-1)  # absolute link angles
+    hit = arm_collisions(np.cos(angles), np.sin(angles),
+                         np.asarray(body.lengths, dtype=float),
+                         np.asarray(lo, dtype=float).reshape(-1, 2),
+                         np.asarray(hi, dtype=float).reshape(-1, 2))
+    return hit.reshape(q.shape[:-1])
+
+
+def collides_reference(q: np.ndarray, body: ArmBody, lo: np.ndarray,
+                       hi: np.ndarray) -> np.ndarray:
+    """`collides` in numpy (the tests compare the two)."""
     if len(lo) == 0:
         return np.zeros(np.shape(q)[:-1], dtype=bool)
     p = joint_positions(q, body)

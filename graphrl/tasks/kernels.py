@@ -290,6 +290,19 @@ def _meets(pts, rect_lo, rect_hi) -> bool:
     return False
 
 
+@njit(cache=True)
+def arm_collisions(cos, sin, lengths, rect_lo, rect_hi):
+    """`collides` per row of cos and sin of the absolute link angles (m, 3): the oracle's
+    obstacle test on millions of grid nodes (a boolean of the same float operations)."""
+    m = cos.shape[0]
+    out = np.zeros(m, dtype=np.bool_)
+    pts = np.empty((4, 2))
+    for i in range(m):
+        _arm_points(cos, sin, i, lengths, pts)
+        out[i] = _meets(pts, rect_lo, rect_hi)
+    return out
+
+
 @njit(cache=True, inline="always")
 def _stability_cost(pts, masses, total_mass: float, neutral, span, weight: float) -> float:
     """c(q) at the configuration whose joint points are `pts` (stability_cost_rate's floats)."""
