@@ -385,8 +385,9 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
     for i, x in enumerate(path[:-2]):
         pts = agent.shortcuts.candidates(int(x))
         assert len(pts) <= 2
-        a, m, b = pos[path[i]], pos[path[i + 1]], pos[path[i + 2]]
-        # on the segment from p_{i+1} to its foot on the chord p_i -> p_{i+2}
+        # the chord's end: p_{i+2}, or on a straight final leg the goal state (goal_chord)
+        a, m, b = pos[path[i]], pos[path[i + 1]], agent.shortcuts._chord_end(path, i)
+        # on the segment from p_{i+1} to its foot on the chord p_i -> b
         foot = shortcut_points(a, m, b, np.ones(1))[0]
         for p in pts:
             assert np.linalg.norm(p - m) + np.linalg.norm(foot - p) == pytest.approx(
@@ -516,7 +517,7 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
     pos, path, found = agent.graph.positions, agent.planners.best_path(), 0
     for i, x in enumerate(path[:-2]):
         pts = agent.shortcuts.candidates(int(x))
-        a, m, b = pos[path[i]], pos[path[i + 1]], pos[path[i + 2]]
+        a, m, b = pos[path[i]], pos[path[i + 1]], agent.shortcuts._chord_end(path, i)
         for p in pts:
             assert (np.linalg.norm(p - a) + np.linalg.norm(b - p)
                     <= np.linalg.norm(m - a) + np.linalg.norm(b - m) + 1e-12)
@@ -541,6 +542,35 @@ def test_shortcuts_refine_to_their_final_spacing_once_the_schedules_end(
                               f"agent.shortcut_final_spacing={final}", episodes=episodes)
         assert agent.p.schedule.last_episode == 3
         assert agent.shortcuts.spacing == spacing
+
+
+@pytest.mark.parametrize("when", ["never", "always", "final"])
+def test_goal_chords_start_when_the_switch_says(compose_cfg, puddle_task, when):
+    """agent.shortcut_goal_chord: never, from the first episode, or from the first episode
+    at which every schedule is at its end (as shortcut_final_spacing)."""
+    ends = [f"agent.schedule.{s}.episodes=3" for s in
+            ("theta_exp_min", "n_candidates", "t_min", "t_max")]
+    for episodes in (3, 4):
+        agent = trained_agent(compose_cfg, puddle_task, *ends,
+                              f"agent.shortcut_goal_chord={when}", episodes=episodes)
+        on = when == "always" or (when == "final" and episodes > 3)
+        assert agent.shortcuts.goal_chord is on
+
+
+def test_a_goal_chord_switch_that_is_not_one_of_its_values_is_refused(compose_cfg):
+    """The switch was a boolean until 2026-12-21: `true` is now refused in one line (a
+    stored run's boolean is upgraded: true is `always`, false `never`)."""
+    from omegaconf import OmegaConf
+
+    from graphrl.app.main import upgraded_config
+    from graphrl.params import ConfigError
+
+    with pytest.raises(ConfigError, match="shortcut_goal_chord.*never, always, final"):
+        agent_params(compose_cfg("agent.shortcut_goal_chord=true"))
+    for old, new in ((True, "always"), (False, "never")):
+        stored = OmegaConf.to_container(compose_cfg())
+        stored["agent"]["shortcut_goal_chord"] = old
+        assert upgraded_config(stored)["agent"]["shortcut_goal_chord"] == new
 
 
 def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):

@@ -426,7 +426,9 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("new_states_only", False)
         cfg.agent.setdefault("shortcut_spacing", None)
         cfg.agent.setdefault("shortcut_final_spacing", None)
-        cfg.agent.setdefault("shortcut_goal_chord", False)
+        cfg.agent.setdefault("shortcut_goal_chord", "never")
+        if isinstance(cfg.agent.shortcut_goal_chord, bool):  # a boolean until 2026-12-21
+            cfg.agent.shortcut_goal_chord = "always" if cfg.agent.shortcut_goal_chord else "never"
         # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093
         once = cfg.agent.pop("goal_bias_once", False)
         cfg.agent.setdefault("goal_bias_repeat", "once" if once else "every_step")

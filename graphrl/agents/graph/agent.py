@@ -79,7 +79,7 @@ class GraphAgent:
                                              params.shortcut_region,
                                              params.shortcut_detours,
                                              params.shortcut_spacing,
-                                             params.shortcut_goal_chord)
+                                             params.shortcut_goal_chord == "always")
                           if params.shortcut_candidates > 0 else None)
         self.rescoring = (TargetRescoring(self.queue, self.scorer)
                           if params.rescore_targets else None)
@@ -102,11 +102,14 @@ class GraphAgent:
     def train_episode(self, env: EnvironmentInterface, max_episode_time: float,
                       time_left: float) -> EpisodeStats:
         state = env.reset()
-        if (self.shortcuts is not None and self.p.shortcut_final_spacing is not None
-                and self.episode >= self.p.schedule.last_episode):
-            # addition (shortcut_final_spacing): once the schedules have run their course
-            # (the steps and θexp_min at their finest), the shortcuts refine the path finer
-            self.shortcuts.refine(self.p.shortcut_final_spacing)
+        if self.shortcuts is not None and self.episode >= self.p.schedule.last_episode:
+            # additions (shortcut_final_spacing, shortcut_goal_chord=final): once the
+            # schedules have run their course (the steps and θexp_min at their finest),
+            # the shortcuts refine the path finer, and its final leg towards the goal
+            if self.p.shortcut_final_spacing is not None:
+                self.shortcuts.refine(self.p.shortcut_final_spacing)
+            if self.p.shortcut_goal_chord == "final":
+                self.shortcuts.chord_to_goal()
         x = 0  # line 3: x = x^S
         tally = EpisodeTally()
         # lines 4, 27: until x is terminal (or the episode's time is up)

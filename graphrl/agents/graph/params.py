@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from graphrl.agents.graph.additions.goal_bias import REPEATS
-from graphrl.agents.graph.additions.shortcuts import REGIONS
+from graphrl.agents.graph.additions.shortcuts import GOAL_CHORDS, REGIONS
 from graphrl.agents.graph.schedule import ExplorationSchedules
 from graphrl.params import at_least, in_range, one_of, positive
 
@@ -31,7 +31,7 @@ class GraphAgentParams:
     shortcut_detours: bool    # ... and a detour beside a path edge that cost more than r̂
     shortcut_spacing: float | None  # ... each farther than this from the path's nodes (None: δ)
     shortcut_final_spacing: float | None  # ... and this once the schedules end (None: as above)
-    shortcut_goal_chord: bool  # ... on a straight final leg, chords to the goal state in the box
+    shortcut_goal_chord: str  # ... on a straight final leg, chords to the goal state in the box
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked
@@ -60,4 +60,5 @@ class GraphAgentParams:
         at_least(self, "shortcut_span", 2)
         in_range(self, "path_refinement", 0.0, 1.0, lo_open=True)
         one_of(self, "shortcut_region", REGIONS)
+        one_of(self, "shortcut_goal_chord", GOAL_CHORDS)
         one_of(self, "goal_bias_repeat", REPEATS)

@@ -142,5 +142,11 @@ shortcut_final_spacing: ${controller.delta}
 # On a straight final leg (the rest of the best path at most 1 % longer than the straight
 # line to the nearest goal state in the box), the shortcut chord runs to that goal state
 # instead of to p_{i+2}: a leg whose goal node sits beside the best end otherwise moves
-# there only node by node (`puddle` seed 8, README "Near-optimal at 1800 s").
-shortcut_goal_chord: false
+# there only node by node (`puddle` seed 8, README "Near-optimal at 1800 s"). never /
+# always / final: once the schedules end, as shortcut_final_spacing. 20 seeds, 1800 s:
+# `puddle` median 0.223 % (never 0.212, always 0.216), worst seed 1.66x the median (never
+# 2.12x, always 1.72x); the maze the same as never through 900 s (always: 1.05 % against
+# 0.94 at 900 s), 0.72 % at 1800 s. With it every seed stays within 2x the median on both
+# worlds (issue 15); at 900 s `puddle`'s median is higher (0.42 % against 0.33, seeds 0-9).
+# README, "The goal chord once the schedules end".
+shortcut_goal_chord: final

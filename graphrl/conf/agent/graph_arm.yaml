@@ -30,6 +30,8 @@ path_refinement: 1.0
 # ended worse (median 5.27 % against 4.04 %; seed 1 25.80 % against 10.13 %; README)
 shortcut_region: segment
 shortcut_detours: false
+# the goal chord (on in `graph`) was measured in the puddle worlds only
+shortcut_goal_chord: never
 # goal_bias_repeat stays every_step (as in `graph`): with `once`, over Fig. 5's 10 seeds
 # and the blocked cones' fallback fix of 2026-12-20, the median gap 2.92 -> 7.64 %
 # (without the fix 6.31 -> 5.70 %; README, Figure 5)

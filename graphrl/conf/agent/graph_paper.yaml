@@ -19,7 +19,7 @@ shortcut_new_states: false
 shortcut_region: segment
 shortcut_detours: false
 shortcut_final_spacing: null
-shortcut_goal_chord: false
+shortcut_goal_chord: never
 blocked_cones: false        # Algorithm 1: a blocked move only replaces its edge (line 17)
 blocked_variance: false
 blocked_short: false

@@ -10,7 +10,7 @@ hydra:
   sweeper:
     params:
       task: puddle_maze,puddle
-      ablation: paper,none,no_goal_bias,no_shortcuts,no_blocked_cones,no_blocked_variance,no_goal_variance,no_goal_ends_exploration,no_link_came_from,no_bound_gp_mean,no_bound_exploration_edges,no_shortcut_new_states,no_bound_edge_rewards,no_path_refinement,no_shortcut_triangle,no_shortcut_sides,no_shortcut_detours,no_shortcut_final_spacing,epsilon
+      ablation: paper,none,no_goal_bias,no_shortcuts,no_blocked_cones,no_blocked_variance,no_goal_variance,no_goal_ends_exploration,no_link_came_from,no_bound_gp_mean,no_bound_exploration_edges,no_shortcut_new_states,no_bound_edge_rewards,no_path_refinement,no_shortcut_triangle,no_shortcut_sides,no_shortcut_detours,no_shortcut_final_spacing,no_shortcut_goal_chord,epsilon
       seed: range(10)
   sweep:
     dir: outputs/experiments/ablation

@@ -36,7 +36,8 @@ between the path's own nodes straighten a leg only towards the line through its 
 its end in the goal is itself a node placed by a step: a leg whose goal node lies beside
 the best end (`puddle` seed 8: the corner of the goal line and the box's wall) moves there
 only by a slow relaxation, node by node. The goal state in the box is the agent's to
-compute: the goal region and the box are both part of what it is given.
+compute: the goal region and the box are both part of what it is given. The agent turns it
+on from the start (`always`) or once the schedules end (`final`, `chord_to_goal`).
 """
 
 from __future__ import annotations
@@ -56,6 +57,8 @@ GOAL_CHORD_SLACK = 0.01
 # Dykstra's alternating projections onto the goal and the box: the nearest goal state in
 # the box, to well under δ for a half-plane or a box goal
 GOAL_IN_BOX_ITERATIONS = 50
+# agent.shortcut_goal_chord: never, from the first episode, or once the schedules end
+GOAL_CHORDS = ("never", "always", "final")
 
 
 REGIONS = ("segment", "triangle", "segment_or_triangle", "segment_or_triangle_sides")
@@ -111,6 +114,10 @@ class ShortcutCandidates:
         delta = prior.controller.delta
         self.spacing = delta if spacing is None else max(spacing, delta)
         self.proposed = 0   # candidates proposed so far
+
+    def chord_to_goal(self) -> None:
+        """From now on chords on a straight final leg run to the goal state in the box."""
+        self.goal_chord = self.prior.goal_known
 
     def refine(self, spacing: float) -> None:
         """From now on a candidate need only lie `spacing` (never less than δ) from the
