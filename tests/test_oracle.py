@@ -351,3 +351,23 @@ def test_a_march_in_a_band_has_the_whole_march_s_values_near_the_start():
     # too low an estimate: the start lies beyond the band, so the whole box is marched
     low, _ = solve_near_start(cost, goal, *UNIT, shape, wall, start, bound=0.1 * t0)
     np.testing.assert_array_equal(low, full)
+
+
+def test_the_oracle_computes_on_one_blas_thread(compose_cfg, monkeypatch):
+    """With more BLAS threads OpenBLAS sums the path optimisation's products in another
+    order (the arm's reference moved by 3e-7 between 1 and 2 threads): `compute` pins one."""
+    from threadpoolctl import threadpool_info
+
+    import graphrl.oracle as oracle
+    from graphrl.app.main import build_run_task
+
+    seen = []
+
+    def record(task):
+        seen.extend(pool["num_threads"] for pool in threadpool_info())
+        raise RuntimeError("stop")
+
+    monkeypatch.setattr(oracle, "check_task", record)
+    with pytest.raises(RuntimeError, match="stop"):
+        oracle.compute(build_run_task(compose_cfg()))
+    assert seen and all(n == 1 for n in seen)

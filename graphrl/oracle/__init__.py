@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from graphrl.analysis.results import write_json
 from graphrl.oracle.fmm import oracle_return
@@ -58,7 +59,7 @@ OPTIMISE_FIRST_WAYPOINTS = 16
 OPTIMISE_ROUNDS = 2
 # bumped when the oracle of tasks with obstacles changes what it computes: their cached
 # results are then recomputed (tasks without obstacles keep their cache keys)
-OBSTACLE_METHODS = 2
+OBSTACLE_METHODS = 3  # 3: on one BLAS thread (2026-12-21)
 # a Richardson extrapolation counts when the observed order of convergence is in this range
 RICHARDSON_ORDERS = (0.5, 3.0)
 
@@ -189,6 +190,15 @@ def check_task(task: Task) -> None:
 
 
 def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dict[str, Any]:
+    """The oracle of `task`, on one BLAS thread: OpenBLAS splits the path optimisation's
+    products over as many threads as the process may use, and sums them in another order
+    with each count, so the reference would depend on the cores (measured on the arm:
+    -1.3331798 on 2 threads, -1.3331802 on one)."""
+    with threadpool_limits(limits=1):
+        return _compute(task, resolutions)
+
+
+def _compute(task: Task, resolutions: Sequence[int]) -> dict[str, Any]:
     check_task(task)
     prior = task.prior
     finest: dict[str, Any] = {}
