@@ -56,7 +56,7 @@ EXP := outputs/experiments
 KNOWN_MAP := $(shell $(BIN)/python -c "import ompl" >/dev/null 2>&1 && echo yes)
 PLANNERS = $(if $(KNOWN_MAP),$(EXP)/known_map/$(1))
 # The paper's own figures (2, 3(a), 3(b), 4, 5) and their summary tables, nothing else:
-# 151 runs and the oracles (the arm's is the longest), where `figures` runs about 680.
+# 151 runs and the oracles (the arm's is the longest), where `figures` runs about 740.
 # The arm's oracle (minutes on one core) starts first, in the background, beside the maze
 # sweeps; Fig. 5's sweep then waits on the oracle cache's file lock and reads it (should
 # the background one fail, Fig. 5 computes it itself). Its output: outputs/oracle_arm3.log.
