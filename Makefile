@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test test-fast lint bench seeds paper figures known-map-figure clean
+.PHONY: install run test test-fast lint bench seeds figures paper extras known-map-figure clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -56,11 +56,11 @@ EXP := outputs/experiments
 KNOWN_MAP := $(shell $(BIN)/python -c "import ompl" >/dev/null 2>&1 && echo yes)
 PLANNERS = $(if $(KNOWN_MAP),$(EXP)/known_map/$(1))
 # The paper's own figures (2, 3(a), 3(b), 4, 5) and their summary tables, nothing else:
-# 151 runs and the oracles (the arm's is the longest), where `figures` runs about 740.
+# 151 runs and the oracles (the arm's is the longest); `extras` adds ours, about 590 more.
 # The arm's oracle (minutes on one core) starts first, in the background, beside the maze
 # sweeps; Fig. 5's sweep then waits on the oracle cache's file lock and reads it (should
 # the background one fail, Fig. 5 computes it itself). Its output: outputs/oracle_arm3.log.
-paper: install
+figures: install
 	@mkdir -p outputs
 	$(BIN)/graphrl oracle experiment=fig5 > outputs/oracle_arm3.log 2>&1 &
 	$(if $(KNOWN_MAP),$(BIN)/graphrl train -m experiment=known_map)
@@ -80,10 +80,13 @@ paper: install
 		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
 	$(BIN)/graphrl report outputs/figures
 
-# `paper`, then our extra experiments: the classic-world counterparts, the unknown goal at
+# its name from the fifteenth to the nineteenth session (2026-12-21); `figures` since
+paper: figures
+
+# `figures`, then our extra experiments: the classic-world counterparts, the unknown goal at
 # 2700 s, the choice of ε for Algorithm 1 as written, the ablation, issue 15's 1800 s runs
-# (near_optimal) and the node placement
-figures: paper
+# (near_optimal) and the node placement (part of `figures` until the twentieth session)
+extras: figures
 	$(BIN)/graphrl train -m experiment=fig3b_unknown_long
 	$(BIN)/graphrl plot $(EXP)/fig3b_unknown_long $(EXP)/fig3b/none_s* --out outputs/figures \
 		--name fig3b_unknown_long \
