@@ -2,7 +2,7 @@
 # What each addition beyond Algorithm 1 buys: on the maze and on the classic world, 10 seeds
 # each, Algorithm 1 as written (ablation=paper, i.e. agent=graph_paper), the graph agent
 # (ablation=none), and the graph agent with one addition switched off at a time
-# (conf/ablation/).   graphrl train -m experiment=ablation   (or: make figures)
+# (conf/ablation/).   graphrl train -m experiment=ablation   (or: make extras)
 # The agent is the default one (graph); ablation=paper selects graph_paper itself.
 progress: false
 

@@ -3,7 +3,7 @@
 # have (its Fig. 3 is on the maze, experiment=fig3a): the graph agent against prioritized
 # sweeping at three grid densities, greedy search on 500 and 1000 uniform samples, and
 # Sarsa(λ) with tile coding, 10 seeds each, same budget for every agent.
-#   graphrl train -m experiment=fig3a_classic        (or: make figures)
+#   graphrl train -m experiment=fig3a_classic        (or: make extras)
 defaults:
   - override /task: puddle
 

@@ -1,7 +1,7 @@
 # @package _global_
 # Issue 15's measurement: the graph agent against Algorithm 1 as written (graph_paper) on
 # the classic world and the maze, 10 seeds each, at twice the figures' budget.
-#   graphrl train -m experiment=near_optimal        (or: make figures)
+#   graphrl train -m experiment=near_optimal        (or: make extras)
 # Chosen: 1800 s. The schedules of N_t, t_min, t_max and θexp_min end at episode 150; at
 # 900 s the maze's runs are at episode 100-125, so its final refinement
 # (`shortcut_final_spacing`) has not begun, and on `puddle` the median curve is still
