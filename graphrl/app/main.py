@@ -427,6 +427,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("shortcut_spacing", None)
         cfg.agent.setdefault("shortcut_final_spacing", None)
         cfg.agent.setdefault("shortcut_goal_chord", "never")
+        cfg.agent.setdefault("heuristic_weight", 1.0)
         if isinstance(cfg.agent.shortcut_goal_chord, bool):  # a boolean until 2026-12-21
             cfg.agent.shortcut_goal_chord = "always" if cfg.agent.shortcut_goal_chord else "never"
         # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093

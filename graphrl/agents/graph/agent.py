@@ -17,6 +17,7 @@ Nothing in this package can reach puddles, obstacles or the reward function.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import partial
 
 import numpy as np
@@ -39,6 +40,18 @@ from graphrl.agents.graph.queue import ExplorationQueue
 from graphrl.agents.graph.schedule import Schedule
 from graphrl.agents.graph.selection import Action, select_action
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
+
+
+def weighted_heuristic(prior: Prior, weight: float) -> Prior:
+    """Addition (heuristic_weight): the prior as the exploration scores see it, with V̂
+    times w >= 1. V̂ <= 0, so w·V̂ is less optimistic: until a node reaches the goal every
+    node's value is V̂'s (the GP has nothing else), σ = c(x^S, x̃) + V̂(x̃) orders the
+    candidates as A* orders its open list, and w > 1 makes that weighted A*, which reaches
+    a first path with fewer expansions at a path cost at most w times the optimum."""
+    if weight == 1.0:
+        return prior
+    v_hat = prior.optimistic_value
+    return replace(prior, optimistic_value=lambda x: weight * v_hat(x))
 
 
 class GraphAgent:
@@ -66,7 +79,8 @@ class GraphAgent:
         # the order is the order the variance bounds apply in
         rules: tuple[VarianceRule, ...] = tuple(
             r for r in (self.goal_variance, self.dead_ends) if r is not None)
-        self.scorer = ExplorationScorer(prior, self.graph, params.beta, params.gp_neighbours,
+        self.scorer = ExplorationScorer(weighted_heuristic(prior, params.heuristic_weight),
+                                        self.graph, params.beta, params.gp_neighbours,
                                         params.gp_noise, self.planners.value,
                                         self.planners.path_value, rules, params.bound_gp_mean)
         self.insertion = GraphInsertion(prior, self.graph, self.planners, self.queue,

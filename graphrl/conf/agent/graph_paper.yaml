@@ -32,4 +32,5 @@ eligible_sigma_max: false   # §4.3: σ_max over all of Q
 bound_edge_rewards: false   # §4.6 update_edge: the observed reward as it is
 path_refinement: 1.0        # §4.2: one θexp_min for every candidate
 new_states_only: false      # §4.2: the variance test alone decides what is novel
+heuristic_weight: 1.0       # §4.2: σ from V̂ itself
 rescore_targets: false      # §4.3: a candidate is scored once
