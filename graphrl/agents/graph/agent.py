@@ -44,10 +44,10 @@ from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
 
 def weighted_heuristic(prior: Prior, weight: float) -> Prior:
     """Addition (heuristic_weight): the prior as the exploration scores see it, with V̂
-    times w >= 1. V̂ <= 0, so w·V̂ is less optimistic: until a node reaches the goal every
-    node's value is V̂'s (the GP has nothing else), σ = c(x^S, x̃) + V̂(x̃) orders the
-    candidates as A* orders its open list, and w > 1 makes that weighted A*, which reaches
-    a first path with fewer expansions at a path cost at most w times the optimum."""
+    times w > 0. Until a node reaches the goal every node's value is V̂'s (the GP has
+    nothing else), so σ = c(x^S, x̃) + V̂(x̃) orders the candidates as A* orders its open
+    list. V̂ <= 0: w > 1 makes it weighted A* (greedier, a first path with fewer expansions
+    where V̂ leads the right way), w < 1 a weaker, still optimistic heuristic (broader)."""
     if weight == 1.0:
         return prior
     v_hat = prior.optimistic_value

@@ -44,7 +44,7 @@ class GraphAgentParams:
     bound_edge_rewards: bool  # addition: an observed edge reward is capped at r̂ of its ends
     path_refinement: float    # addition: θexp_min times this at the best path's nodes (1: off)
     new_states_only: bool     # addition: line 8 also rejects candidates within δ of a node
-    heuristic_weight: float   # addition: the scores see w·V̂, w >= 1 (1: the paper's V̂)
+    heuristic_weight: float   # addition: the scores see w·V̂, w > 0 (1: the paper's V̂)
     schedule: ExplorationSchedules
     kind: str = "graph"
 
@@ -63,4 +63,4 @@ class GraphAgentParams:
         one_of(self, "shortcut_region", REGIONS)
         one_of(self, "shortcut_goal_chord", GOAL_CHORDS)
         one_of(self, "goal_bias_repeat", REPEATS)
-        at_least(self, "heuristic_weight", 1.0)
+        positive(self, "heuristic_weight")

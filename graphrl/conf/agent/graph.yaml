@@ -86,8 +86,9 @@ path_refinement: 0.1
 # new nodes in its last 350 s). Off: 10 seeds on puddle, 0.53 % either way (README, "The plateau at
 # 0.53 %").
 new_states_only: false
-# The exploration scores see w·V̂ instead of V̂ (w >= 1): weighted A* until the first path,
-# a less optimistic prior after it. 1: the paper's V̂ (README, "Figure 5": measured on the arm).
+# The exploration scores see w·V̂ instead of V̂ (w > 0): w > 1 is weighted A* until the first
+# path (greedier), w < 1 a weaker optimistic prior (broader). 1: the paper's V̂. Measured on
+# the arm, both ways worse (README, "Figure 5").
 heuristic_weight: 1.0
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
