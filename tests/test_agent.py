@@ -894,3 +894,26 @@ def test_gp_variance_is_the_prediction_s_variance_without_v_hat(compose_cfg, pud
         agent.scorer.prior, optimistic_value=lambda p: asked.append(len(p)) or optimistic(p)))
     assert agent.scorer.gp_variance(pts).tobytes() == full.tobytes()
     assert asked == []
+
+
+def test_the_heuristic_weight_scales_the_optimistic_value_the_scores_see(compose_cfg,
+                                                                         puddle_task):
+    """agent.heuristic_weight: before any node reaches the goal a candidate's exit value
+    (σ less c(x^S, parent)) is r̂ + w·V̂, the GP having only V̂; w = 1 leaves the prior
+    untouched."""
+    from graphrl.params import ConfigError
+
+    plain = new_agent(compose_cfg, puddle_task)
+    assert plain.scorer.prior is puddle_task.prior
+    w = 0.7
+    agent = make_agent(agent_params(compose_cfg(f"agent.heuristic_weight={w}")),
+                       puddle_task.prior, np.random.default_rng(0))
+    cand = puddle_task.prior.start[None] + np.array([[0.05, 0.02], [0.3, 0.4]])
+    score = agent.scorer.exploration_score(cand, 0)
+    v_hat = puddle_task.prior.optimistic_value(cand)
+    r_hat = -puddle_task.prior.controller.planned_duration(puddle_task.prior.start, cand)
+    assert np.allclose(score.exit_value, r_hat + w * v_hat, rtol=0, atol=1e-12)
+    assert np.allclose(plain.scorer.exploration_score(cand, 0).exit_value, r_hat + v_hat,
+                       rtol=0, atol=1e-12)
+    with pytest.raises(ConfigError, match="heuristic_weight"):
+        agent_params(compose_cfg("agent.heuristic_weight=0"))
