@@ -289,7 +289,7 @@ def test_a_node_boxed_in_by_blocked_cones_still_has_a_fallback_move(compose_cfg,
     assert np.all(sampling.admissible(puddle_task.prior, start, steps))
 
 
-@pytest.mark.parametrize("repeat", ["every_step", "once", "until_missed"])
+@pytest.mark.parametrize("repeat", ["every_step", "once", "until_missed", "until_repeated"])
 def test_goal_bias_repeats_its_proposal_as_its_setting_says(puddle_task, repeat):
     prior = puddle_task.prior
     bias = GoalBias(prior, repeat)
@@ -301,7 +301,14 @@ def test_goal_bias_repeats_its_proposal_as_its_setting_says(puddle_task, repeat)
     # a move from node 3 to the goal state that stopped short of it
     bias.missed(3, first[0], here)
     after = bias.candidates(here, 0.2, node=3)
-    assert (after is None) == (repeat != "every_step")
+    assert (after is None) == (repeat in ("once", "until_missed"))
+    if repeat == "until_repeated":
+        # a second miss that ends elsewhere (the move starts up to δ from the node) keeps
+        # it proposing; one that ends where the first ended stops it
+        bias.missed(3, first[0], here + 3 * prior.controller.delta)
+        assert bias.candidates(here, 0.2, node=3) is not None
+        bias.missed(3, first[0], here + 0.5 * prior.controller.delta)
+        assert bias.candidates(here, 0.2, node=3) is None
     assert bias.candidates(here, 0.2, node=4) is not None  # other nodes still propose
 
 

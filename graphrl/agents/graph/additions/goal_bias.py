@@ -16,7 +16,7 @@ GOAL_DOORSTEP_MARGIN = 2.0
 
 
 # how often a node proposes the goal state (`agent.goal_bias_repeat`)
-REPEATS = ("every_step", "once", "until_missed")
+REPEATS = ("every_step", "once", "until_missed", "until_repeated")
 
 
 class GoalBias:
@@ -27,6 +27,7 @@ class GoalBias:
         self.repeat = repeat
         self.proposed = 0  # candidates proposed so far
         self._done: set[int] = set()  # nodes that propose no more
+        self._missed_at: dict[int, list[np.ndarray]] = {}  # until_repeated: where misses ended
         self._goal_distance: dict[bytes, float] = {}      # see _distance
         self._goal_state: dict[bytes, np.ndarray] = {}    # see _nearest_goal_state
 
@@ -40,7 +41,12 @@ class GoalBias:
         looks only at goal nodes, and there are none yet) and is tried again and again
         (arm, a start in the gap: 900 s of the same 0.5 s move; README, Figure 5). `once`:
         a node proposes it the first time only; `until_missed`: until a move from the node
-        to a goal state missed it (`missed`).
+        to a goal state missed it (`missed`); `until_repeated`: until such a miss ended
+        within δ of where an earlier one from the node ended. The agent starts each move
+        from where it is, up to δ from the node, so a retry near a corner can pass where
+        the last one stopped; a miss that ends where one ended before is the same move
+        again, in a deterministic world, and it would be the same at every later visit
+        (arm, Fig. 5's seed 0: about 200 such tries from one node in 4 episodes).
         """
         reach = t_max * self.prior.v_max
         if node in self._done:
@@ -75,7 +81,19 @@ class GoalBias:
 
     def missed(self, node: int, target: np.ndarray, reached: np.ndarray) -> None:
         """A move from `node` to `target` ended at `reached`: if it was a move to a goal
-        state that missed, `until_missed` stops proposing from that node."""
-        if (self.repeat == "until_missed" and bool(self.prior.in_goal(target))
-                and float(self.prior.distance(reached, target)) > self.prior.controller.delta):
+        state that missed, `until_missed` stops proposing from that node, and
+        `until_repeated` does if an earlier miss from it ended within δ of `reached`."""
+        if self.repeat not in ("until_missed", "until_repeated"):
+            return
+        delta = self.prior.controller.delta
+        if (not bool(self.prior.in_goal(target))
+                or float(self.prior.distance(reached, target)) <= delta):
+            return
+        if self.repeat == "until_missed":
             self._done.add(node)
+            return
+        before = self._missed_at.setdefault(node, [])
+        if any(float(self.prior.distance(reached, b)) <= delta for b in before):
+            self._done.add(node)
+        else:
+            before.append(np.array(reached, dtype=float))
