@@ -87,8 +87,9 @@ path_refinement: 0.1
 # 0.53 %").
 new_states_only: false
 # The exploration scores see w·V̂ instead of V̂ (w > 0): w > 1 is weighted A* until the first
-# path (greedier), w < 1 a weaker optimistic prior (broader). 1: the paper's V̂. Measured on
-# the arm, both ways worse (README, "Figure 5").
+# path (greedier), w < 1 a weaker optimistic prior (broader). 1: the paper's V̂. On the arm
+# (Fig. 5's 10 seeds, 3000 s) both ways worse: w = 1.5 median gap 12.8 %, first goal 648 s;
+# w = 0.7 7.2 %, 989 s; w = 1 4.39 %, 439 s (README, "Figure 5").
 heuristic_weight: 1.0
 # Re-score the current θσ targets with today's V before each re-plan. Off: it measured no
 # better on puddle (README, Results), and the paper scores a candidate once.
