@@ -303,12 +303,14 @@ def test_goal_bias_repeats_its_proposal_as_its_setting_says(puddle_task, repeat)
     after = bias.candidates(here, 0.2, node=3)
     assert (after is None) == (repeat in ("once", "until_missed"))
     if repeat == "until_repeated":
-        # a second miss that ends elsewhere (the move starts up to δ from the node) keeps
-        # it proposing; one that ends where the first ended stops it
-        bias.missed(3, first[0], here + 3 * prior.controller.delta)
-        assert bias.candidates(here, 0.2, node=3) is not None
-        bias.missed(3, first[0], here + 0.5 * prior.controller.delta)
-        assert bias.candidates(here, 0.2, node=3) is None
+        # not again from the state that move started from; from another state near the
+        # node (a move starts up to δ from it) it proposes again
+        start = here + 0.5 * prior.controller.delta
+        bias = GoalBias(prior, repeat)
+        assert bias.candidates(here, 0.2, node=3, start=start) is not None
+        bias.missed(3, first[0], here, start)
+        assert bias.candidates(here, 0.2, node=3, start=start) is None
+        assert bias.candidates(here, 0.2, node=3, start=here) is not None
     assert bias.candidates(here, 0.2, node=4) is not None  # other nodes still propose
 
 

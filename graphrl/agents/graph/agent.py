@@ -100,6 +100,7 @@ class GraphAgent:
         self.episode = 0
         self._sched_cache: dict[Schedule, float] = {}
         self.training_time = 0.0
+        self.state = prior.start.copy()  # the true state the next move starts from
         self.insertion.add_node(prior.start)  # line 1: V = {x^S}
         self.planners.C.set_exit(0, 0.0)      # c(x^S, x^S) = 0
 
@@ -129,6 +130,7 @@ class GraphAgent:
         # lines 4, 27: until x is terminal (or the episode's time is up)
         while (not bool(self.prior.in_goal(state)) and tally.duration < max_episode_time
                and tally.duration < time_left):
+            self.state = state  # where the next move starts (within δ of node x)
             # lines 5-6: N_t candidates x̃ = sample_new_node(), scored as one batch
             candidates = self.sample_new_node(x)
             n_random = len(candidates)
@@ -167,7 +169,7 @@ class GraphAgent:
         cand = sampling.sample_new_node(self.prior, self.rng, here, n,
                                         self._sched(self.p.schedule.t_min), t_max)
         if self.goal_bias is not None:
-            near = self.goal_bias.candidates(here, t_max, x)
+            near = self.goal_bias.candidates(here, t_max, x, self.state)
             if near is not None:
                 cand = np.vstack([cand, near])
         keep = sampling.admissible(self.prior, here, cand)
@@ -233,7 +235,7 @@ class GraphAgent:
             return x  # nothing happened: no edge was traversed
         reached = tr.state
         if self.goal_bias is not None and action.item is not None:
-            self.goal_bias.missed(x, action.target, reached)
+            self.goal_bias.missed(x, action.target, reached, self.state)
         blocked_from = None
         if self.prior.distance(g.positions[x], reached) <= delta:
             blocked_from = g.positions[x]  # blocked at once

@@ -27,12 +27,12 @@ class GoalBias:
         self.repeat = repeat
         self.proposed = 0  # candidates proposed so far
         self._done: set[int] = set()  # nodes that propose no more
-        self._missed_at: dict[int, list[np.ndarray]] = {}  # until_repeated: where misses ended
+        self._missed_from: set[tuple[int, bytes]] = set()  # until_repeated: (node, start)
         self._goal_distance: dict[bytes, float] = {}      # see _distance
         self._goal_state: dict[bytes, np.ndarray] = {}    # see _nearest_goal_state
 
-    def candidates(self, here: np.ndarray, t_max: float,
-                   node: int | None = None) -> np.ndarray | None:
+    def candidates(self, here: np.ndarray, t_max: float, node: int | None = None,
+                   start: np.ndarray | None = None) -> np.ndarray | None:
         """The goal state to propose from `here` (1, d), or None when the goal is out of reach.
 
         The proposal is a function of `here` alone, so by default (`every_step`) a node
@@ -41,15 +41,18 @@ class GoalBias:
         looks only at goal nodes, and there are none yet) and is tried again and again
         (arm, a start in the gap: 900 s of the same 0.5 s move; README, Figure 5). `once`:
         a node proposes it the first time only; `until_missed`: until a move from the node
-        to a goal state missed it (`missed`); `until_repeated`: until such a miss ended
-        within δ of where an earlier one from the node ended. The agent starts each move
-        from where it is, up to δ from the node, so a retry near a corner can pass where
-        the last one stopped; a miss that ends where one ended before is the same move
-        again, in a deterministic world, and it would be the same at every later visit
-        (arm, Fig. 5's seed 0: about 200 such tries from one node in 4 episodes).
+        to a goal state missed it (`missed`); `until_repeated`: not from a state `start`
+        (where the agent is, up to δ from the node) from which that move missed before. The
+        world is deterministic, so the same move from the same state ends where it ended
+        (arm, Fig. 5's seed 0: about 200 such tries from one node, out and back along the
+        same two states, in 4 episodes); from another state near the node a retry can pass
+        a corner where the last one stopped, so only the exact repetition is dropped.
         """
         reach = t_max * self.prior.v_max
         if node in self._done:
+            return None
+        if (self.repeat == "until_repeated" and start is not None
+                and (node, np.asarray(start, dtype=float).tobytes()) in self._missed_from):
             return None
         key = np.asarray(here, dtype=float).tobytes()
         if self._distance(here, key) > reach:
@@ -79,21 +82,17 @@ class GoalBias:
             self._goal_state[key] = near
         return near.copy()
 
-    def missed(self, node: int, target: np.ndarray, reached: np.ndarray) -> None:
-        """A move from `node` to `target` ended at `reached`: if it was a move to a goal
-        state that missed, `until_missed` stops proposing from that node, and
-        `until_repeated` does if an earlier miss from it ended within δ of `reached`."""
+    def missed(self, node: int, target: np.ndarray, reached: np.ndarray,
+               start: np.ndarray | None = None) -> None:
+        """A move from `start` at `node` to `target` ended at `reached`: if it was a move to
+        a goal state that missed, `until_missed` stops proposing from that node, and
+        `until_repeated` from that state."""
         if self.repeat not in ("until_missed", "until_repeated"):
             return
-        delta = self.prior.controller.delta
         if (not bool(self.prior.in_goal(target))
-                or float(self.prior.distance(reached, target)) <= delta):
+                or float(self.prior.distance(reached, target)) <= self.prior.controller.delta):
             return
         if self.repeat == "until_missed":
             self._done.add(node)
-            return
-        before = self._missed_at.setdefault(node, [])
-        if any(float(self.prior.distance(reached, b)) <= delta for b in before):
-            self._done.add(node)
-        else:
-            before.append(np.array(reached, dtype=float))
+        elif start is not None:
+            self._missed_from.add((node, np.asarray(start, dtype=float).tobytes()))
