@@ -19,8 +19,8 @@ epsilon: 0.0          # ε-greedy: off; exploration is driven by Q (random edges
 neighbour_radius: 0.12
 goal_bias: true       # propose the nearest goal state once the goal is within one step
 # ... from a node at every step there (every_step), or only the first time (once), or until
-# a move from it to the goal missed (until_missed). On the arm `once` measured worse
-# (README, Figure 5)
+# a move from it to the goal missed (until_missed), or not again from the exact state a
+# missed one started from (until_repeated). On the arm none measured better (README, Figure 5)
 goal_bias_repeat: every_step
 # A move stopped dead (no motion at all) rules out the moves within dead_end_angle of it
 # from nodes within dead_end_radius. In the puddle worlds only the box's walls stop a move

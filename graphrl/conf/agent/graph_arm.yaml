@@ -34,7 +34,9 @@ shortcut_detours: false
 shortcut_goal_chord: never
 # goal_bias_repeat stays every_step (as in `graph`): with `once`, over Fig. 5's 10 seeds
 # and the blocked cones' fallback fix of 2026-12-20, the median gap 2.92 -> 7.64 %
-# (without the fix 6.31 -> 5.70 %; README, Figure 5)
+# (without the fix 6.31 -> 5.70 %; README, Figure 5). With `until_repeated` (no retry from
+# the exact state a missed move started from), 20 seeds: 6.38 -> 6.12 %, first goal 549 ->
+# 688 s, better on 9 seeds and worse on 7: not separable from the seeds' spread (README)
 goal_bias_repeat: every_step
 # shortcut_spacing stays `graph`'s 0.01: on the arm that is δ (0.01 rad), as measured
 # (and shortcut_final_spacing, δ, is then the same: it changes nothing on the arm)
