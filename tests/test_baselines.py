@@ -358,6 +358,27 @@ def test_uniform_in_place_reward_updates_match_a_rebuild(compose_cfg):
     np.testing.assert_array_equal(nxt, nxt2)
 
 
+def test_uniform_keeps_its_solution_only_while_no_edge_cost_changes(compose_cfg):
+    """The last Dijkstra solution is reused while every reward update leaves its edge's
+    cost as it was, and recomputed after one that does not."""
+    _, task, agent = build(compose_cfg, "agent=uniform_500")
+    env = task.environment(np.random.default_rng(0))
+    agent.train_episode(env, task.max_episode_time, 1e9)
+    g, paths = agent.graph, agent.paths
+    dist, nxt = paths.solve()
+    first = int(nxt[0])
+    e = g.edge_id(0, first)
+    paths.reward_changed(e)  # the same cost: the same solution, not recomputed
+    assert paths.solve()[0] is dist
+    g.reward[e] -= 5.0  # the start's first edge on its best path now costs 5 s more
+    paths.reward_changed(e)
+    dist2, nxt2 = paths.solve()
+    assert dist2[0] > dist[0]
+    paths.structure_changed()
+    np.testing.assert_array_equal(dist2, paths.solve()[0])
+    np.testing.assert_array_equal(nxt2, paths.solve()[1])
+
+
 # --- Sarsa(λ) with tile coding -------------------------------------------------------------
 
 def test_tile_coder_activates_one_tile_per_tiling():

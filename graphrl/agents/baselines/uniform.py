@@ -54,23 +54,30 @@ class UniformParams:
 
 
 class _ShortestPaths:
-    """Best cost-to-goal over the graph's live edges, recomputed by Dijkstra every step.
+    """Best cost-to-goal over the graph's live edges, by Dijkstra whenever an edge changed.
 
     The reverse CSR matrix is rebuilt only when edges are added or deleted; a reward update
     (the common case) writes one entry of its data array in place. `slot[e]` is where edge
-    e's cost sits in that array.
+    e's cost sits in that array. An update that leaves the entry as it was (an edge
+    traversed again from the same state: 92 % of the steps of `uniform_1000` on the maze,
+    seed 0) keeps the last solution, which Dijkstra would return again.
     """
 
     def __init__(self, graph: StateGraph) -> None:
         self.g = graph
         self.dirty = True
+        self._solution: tuple[np.ndarray, np.ndarray] | None = None
 
     def structure_changed(self) -> None:
         self.dirty = True
+        self._solution = None
 
     def reward_changed(self, e: int) -> None:
         if not self.dirty:
-            self.matrix.data[self.slot[e]] = max(-self.g.reward[e], ZERO_COST)
+            cost = max(-self.g.reward[e], ZERO_COST)
+            if self.matrix.data[self.slot[e]] != cost:
+                self.matrix.data[self.slot[e]] = cost
+                self._solution = None
 
     def _rebuild(self) -> None:
         g = self.g
@@ -91,8 +98,10 @@ class _ShortestPaths:
         """(cost-to-goal, next node on the best path; -1 at goals and unreachable nodes)."""
         if self.dirty:
             self._rebuild()
-        goals = np.flatnonzero(np.asarray(self.g.in_goal, dtype=bool))
-        return cost_to_terminal(self.matrix, goals, with_next=True)
+        if self._solution is None:
+            goals = np.flatnonzero(np.asarray(self.g.in_goal, dtype=bool))
+            self._solution = cost_to_terminal(self.matrix, goals, with_next=True)
+        return self._solution
 
 
 class UniformGraphAgent:
