@@ -19,6 +19,11 @@ GOAL_DOORSTEP_MARGIN = 2.0
 REPEATS = ("every_step", "once", "until_missed", "until_repeated")
 
 
+def _move_key(node: int | None, start: np.ndarray) -> tuple[int | None, bytes]:
+    """A goal-bias move's identity: its node and the exact state it starts from."""
+    return node, np.asarray(start, dtype=float).tobytes()
+
+
 class GoalBias:
     def __init__(self, prior: Prior, repeat: str = "every_step") -> None:
         assert prior.goal_known, "goal bias needs a known goal region"
@@ -52,7 +57,7 @@ class GoalBias:
         if node in self._done:
             return None
         if (self.repeat == "until_repeated" and start is not None
-                and (node, np.asarray(start, dtype=float).tobytes()) in self._missed_from):
+                and _move_key(node, start) in self._missed_from):
             return None
         key = np.asarray(here, dtype=float).tobytes()
         if self._distance(here, key) > reach:
@@ -95,4 +100,4 @@ class GoalBias:
         if self.repeat == "until_missed":
             self._done.add(node)
         elif start is not None:
-            self._missed_from.add((node, np.asarray(start, dtype=float).tobytes()))
+            self._missed_from.add(_move_key(node, start))
