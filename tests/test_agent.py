@@ -736,7 +736,8 @@ def test_shortcut_config_errors_name_the_key(compose_cfg, override, needle):
 
 # every switch that adds something to Algorithm 1, in the position that turns it off
 ADDITIONS_OFF = dict(goal_bias=False, shortcut_candidates=0, blocked_cones=False,
-                     blocked_variance=False, blocked_short=False, goal_variance=False,
+                     blocked_variance=False, blocked_short=False, contact_cones=False,
+                     goal_variance=False,
                      rescore_targets=False,
                      goal_ends_exploration=False, link_came_from=False,
                      bound_gp_mean=False, shortcut_new_states=False,

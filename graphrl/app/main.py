@@ -416,6 +416,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("bound_gp_mean", True)
         cfg.agent.setdefault("shortcut_span", 2)
         cfg.agent.setdefault("blocked_short", False)
+        cfg.agent.setdefault("contact_cones", False)
         cfg.agent.setdefault("shortcut_new_states", False)
         cfg.agent.setdefault("bound_exploration_edges", False)
         cfg.agent.setdefault("eligible_sigma_max", False)

@@ -249,6 +249,11 @@ class GraphAgent:
             for listener in (self.dead_ends, self.cones):
                 if listener is not None:
                     listener.blocked(blocked_from, action.target)
+        elif (self.p.contact_cones and self.cones is not None
+              and self.prior.distance(reached, action.target) > delta):
+            # addition (contact_cones): stopped part way, by contact; the moves from here
+            # that would go past that point join the cones
+            self.cones.stopped(g.positions[x], action.target, reached)
         if action.node is not None:
             if self.prior.distance(g.positions[action.node], reached) <= delta:
                 self.update_edge(x, action.node, tr.reward)  # line 25

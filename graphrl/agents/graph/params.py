@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from graphrl.agents.graph.additions.goal_bias import REPEATS
 from graphrl.agents.graph.additions.shortcuts import GOAL_CHORDS, REGIONS
 from graphrl.agents.graph.schedule import ExplorationSchedules
-from graphrl.params import at_least, in_range, one_of, positive
+from graphrl.params import at_least, fail, in_range, one_of, positive
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,7 @@ class GraphAgentParams:
     blocked_cones: bool       # addition: prune moves into the cone of a move blocked at once
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked
+    contact_cones: bool       # addition: ... or blocks the cone past where it stopped (needs cones)
     goal_variance: bool       # addition: var_σ of a candidate in the goal from goal nodes only
     goal_ends_exploration: bool  # addition: no V^exp edge, no exploration edge out of goal nodes
     link_came_from: bool      # addition: a new node always links to the node it came from
@@ -64,3 +65,6 @@ class GraphAgentParams:
         one_of(self, "shortcut_goal_chord", GOAL_CHORDS)
         one_of(self, "goal_bias_repeat", REPEATS)
         positive(self, "heuristic_weight")
+        if self.contact_cones and not self.blocked_cones:
+            fail("contact_cones", True, "false while blocked_cones=false "
+                 "(the contact cones are cones of that rule)")

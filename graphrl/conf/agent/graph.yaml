@@ -34,6 +34,10 @@ blocked_variance: true    # ... and the blocked move's target lowers var_σ arou
 # walls are kept out by admissible targets), and under velocity noise an arrival can miss
 # by more than δ. On the arm it measured worse (README, Fig. 5): off there too.
 blocked_short: false
+# Addition (contact_cones): a move stopped part way by contact also joins the blocked cones,
+# for the moves from nearby nodes that would go past where it stopped (shorter ones stay).
+# Off: measured on the arm only (README, Figure 5).
+contact_cones: false
 # A candidate inside the goal has a known value (0), so var_σ measures its density among
 # goal nodes only: non-goal nodes nearby say nothing about reaching the goal there.
 goal_variance: true

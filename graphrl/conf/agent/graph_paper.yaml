@@ -23,6 +23,7 @@ shortcut_goal_chord: never
 blocked_cones: false        # Algorithm 1: a blocked move only replaces its edge (line 17)
 blocked_variance: false
 blocked_short: false
+contact_cones: false
 goal_variance: false        # §4.2: var_σ from the GP over all nodes
 goal_ends_exploration: false  # V^exp and the exploration edges treat goal nodes like any node
 link_came_from: false       # §4.6: edges only to and from nodes in the neighbourhood

@@ -10,6 +10,11 @@ pressed against an obstacle): an attempt is knowledge, so the exploration looks 
 
 Both learn from one event, `blocked(origin, target)`, which the agent reports after a
 transition that left it within δ of where it started.
+
+* Contact cones (`contact_cones`, BlockedCones.stopped): a move stopped part way by contact
+  rules out, from nodes near where it started, the moves into the same cone that go past
+  where it stopped (their projection on its direction longer than its progress), and
+  nothing shorter. The obstacle it met lies, locally, beyond a plane at that distance.
 """
 
 from __future__ import annotations
@@ -36,16 +41,29 @@ class BlockedCones:
         dim = graph.dim
         self.blocked_from = np.zeros((0, dim))  # where a move was blocked at once
         self.blocked_dir = np.zeros((0, dim))   # ... and its unit direction
+        # ... and how far along it the move got: 0 for a move blocked at once, its
+        # progress for one stopped part way (contact_cones)
+        self.blocked_reach = np.zeros(0)
         self._tree = None  # a cKDTree
         self.recorded = 0  # blocked moves seen
         self.pruned = 0    # Q items and untried edges dropped
 
     def blocked(self, origin: np.ndarray, target: np.ndarray) -> None:
+        self._record(origin, target, 0.0)
+
+    def stopped(self, origin: np.ndarray, target: np.ndarray, reached: np.ndarray) -> None:
+        """Addition (contact_cones): the move from origin to target stopped at `reached`."""
+        direction = self._record(origin, target, None)
+        self.blocked_reach[-1] = float((reached - origin) @ direction)
+
+    def _record(self, origin: np.ndarray, target: np.ndarray, reach: float | None) -> np.ndarray:
         step = target - origin
+        direction = step / max(float(np.linalg.norm(step)), MIN_STEP_LENGTH)
         self.blocked_from = np.vstack([self.blocked_from, origin[None]])
-        self.blocked_dir = np.vstack(
-            [self.blocked_dir, (step / max(float(np.linalg.norm(step)), MIN_STEP_LENGTH))[None]])
+        self.blocked_dir = np.vstack([self.blocked_dir, direction[None]])
+        self.blocked_reach = np.append(self.blocked_reach, 0.0 if reach is None else reach)
         self.recorded += 1
+        return direction
 
     def in_cone(self, origin: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Whether moving from `origin` to each target repeats a move seen blocked at once."""
@@ -58,7 +76,12 @@ class BlockedCones:
         step = targets - origin
         length = axis_norms(step, axis=1, keepdims=True)
         cos = (step / np.maximum(length, MIN_STEP_LENGTH)) @ self.blocked_dir[near].T
-        return np.max(cos, axis=1) > np.cos(np.radians(self.angle_deg))
+        inside = cos > np.cos(np.radians(self.angle_deg))
+        reach = self.blocked_reach[near]
+        if not reach.any():  # only moves blocked at once: every length in the cone
+            return inside.any(axis=1)
+        # a move stopped part way: only the moves that go past where it stopped
+        return (inside & (step @ self.blocked_dir[near].T > reach)).any(axis=1)
 
     def _near(self, origin: np.ndarray) -> np.ndarray:
         """The blocked moves that started within the radius of `origin`, by a compiled scan
