@@ -259,6 +259,49 @@ def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
         step = agent.sample_new_node(n) - g.positions[n]
         cos = step[:, 0] / np.linalg.norm(step, axis=1)
         assert np.all(cos <= np.cos(np.radians(agent.p.dead_end_angle)) + 1e-12)
+@pytest.mark.parametrize("on", [False, True])
+def test_a_move_stopped_part_way_blocks_only_the_moves_past_where_it_stopped(
+        compose_cfg, puddle_task, on):
+    """agent.contact_cones: a move from (0.7, 0.5) towards (0.9, 0.5) stops at the hidden
+    wall (x = 0.8). With the switch on, the moves from there into its cone that go past
+    0.1 along it are ruled out, the shorter ones and the other directions are not; off,
+    the stop teaches the cones nothing (only moves blocked at once do)."""
+    prior = puddle_task.prior
+    params = dataclasses.replace(agent_params(compose_cfg()), contact_cones=on)
+    agent = GraphAgent(prior, params, np.random.default_rng(0))
+    world = HiddenWallWorld(start=np.array([0.7, 0.5]), rng=np.random.default_rng(0))
+    env = EnvironmentInterface(world)
+    g = agent.graph
+    a = agent.insert_new_node(np.array([0.7, 0.5]), came_from=0).node
+    b = agent.insert_new_node(np.array([0.9, 0.5]), came_from=a).node  # behind the wall
+    agent.replan()
+    env.reset()
+    tr = env.execute(prior.controller, g.positions[b])
+    np.testing.assert_allclose(tr.state, [0.8, 0.5], atol=1e-9)  # stopped part way
+    agent.incorporate(a, Action(g.positions[b].copy(), node=b), tr)
+    here = g.positions[a]
+    targets = here + np.array([[0.05, 0.0], [0.15, 0.0], [0.15, 0.05], [0.0, 0.1],
+                               [-0.15, 0.0]])
+    ruled_out = agent.cones.in_cone(here, targets)
+    if not on:
+        assert len(agent.cones.blocked_from) == 0 and not ruled_out.any()
+        return
+    assert len(agent.cones.blocked_from) == 1
+    np.testing.assert_allclose(agent.cones.blocked_reach, [0.1], atol=1e-9)
+    assert ruled_out.tolist() == [False, True, True, False, False]
+    # a move blocked at once beside it still rules out its whole cone, however short
+    agent.cones.blocked(here, here + np.array([0.0, -0.1]))
+    assert agent.cones.in_cone(here, here + np.array([[0.0, -0.02], [0.05, 0.0]])).tolist() \
+        == [True, False]
+
+
+def test_contact_cones_need_the_blocked_cones(compose_cfg):
+    from graphrl.app.main import check_config
+    from graphrl.tasks.base import ConfigError
+    with pytest.raises(ConfigError, match="agent.contact_cones=True is out of range"):
+        check_config(compose_cfg("agent.contact_cones=true", "agent.blocked_cones=false"))
+
+
 def test_a_move_blocked_before_the_first_edge_prunes_only_the_candidates_in_its_cone(
         compose_cfg, puddle_task):
     """A start next to an obstacle: the first move is blocked at once while the graph has no
@@ -746,7 +789,8 @@ ADDITIONS_OFF = dict(goal_bias=False, shortcut_candidates=0, blocked_cones=False
 ADDITION_METHODS = [(GoalBias, "candidates"), (ShortcutCandidates, "candidates"),
                     (ShortcutCandidates, "refine"),
                     (BlockedCones, "blocked"), (BlockedCones, "in_cone"),
-                    (BlockedCones, "prune"), (DeadEndVariance, "blocked"),
+                    (BlockedCones, "prune"), (BlockedCones, "stopped"),
+                    (DeadEndVariance, "blocked"),
                     (DeadEndVariance, "__call__"), (GoalVariance, "__call__"),
                     (TargetRescoring, "rescore")]
 
