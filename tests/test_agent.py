@@ -289,6 +289,9 @@ def test_a_move_stopped_part_way_blocks_only_the_moves_past_where_it_stopped(
     assert len(agent.cones.blocked_from) == 1
     np.testing.assert_allclose(agent.cones.blocked_reach, [0.1], atol=1e-9)
     assert ruled_out.tolist() == [False, True, True, False, False]
+    agent.cones.contact_angle_deg = 15.0  # (0.15, 0.05) is 18.4° off the stopped move
+    assert agent.cones.in_cone(here, targets).tolist() == [False, True, False, False, False]
+    agent.cones.contact_angle_deg = 45.0
     # a move blocked at once beside it still rules out its whole cone, however short
     agent.cones.blocked(here, here + np.array([0.0, -0.1]))
     assert agent.cones.in_cone(here, here + np.array([[0.0, -0.02], [0.05, 0.0]])).tolist() \

@@ -417,6 +417,7 @@ def _upgrade(cfg: DictConfig) -> DictConfig:
         cfg.agent.setdefault("shortcut_span", 2)
         cfg.agent.setdefault("blocked_short", False)
         cfg.agent.setdefault("contact_cones", False)
+        cfg.agent.setdefault("contact_cone_angle", 45.0)
         cfg.agent.setdefault("shortcut_new_states", False)
         cfg.agent.setdefault("bound_exploration_edges", False)
         cfg.agent.setdefault("eligible_sigma_max", False)

@@ -69,7 +69,8 @@ class GraphAgent:
         self.goal_bias = (GoalBias(prior, params.goal_bias_repeat)
                           if params.goal_bias and prior.goal_known else None)
         self.cones = (BlockedCones(self.graph, self.queue, self.planners,
-                                   params.dead_end_radius, params.dead_end_angle)
+                                   params.dead_end_radius, params.dead_end_angle,
+                                   params.contact_cone_angle)
                       if params.blocked_cones else None)
         self.dead_ends = (DeadEndVariance(prior.dim, params.beta, params.gp_neighbours,
                                           params.gp_noise)

@@ -36,6 +36,7 @@ class GraphAgentParams:
     blocked_variance: bool    # addition: var_σ is low near the targets of moves blocked at once
     blocked_short: bool       # addition: a move stopped short of its target counts as blocked
     contact_cones: bool       # addition: ... or blocks the cone past where it stopped (needs cones)
+    contact_cone_angle: float  # ... that cone's half-angle (degrees)
     goal_variance: bool       # addition: var_σ of a candidate in the goal from goal nodes only
     goal_ends_exploration: bool  # addition: no V^exp edge, no exploration edge out of goal nodes
     link_came_from: bool      # addition: a new node always links to the node it came from
@@ -58,6 +59,7 @@ class GraphAgentParams:
             if getattr(self, key) is not None:
                 positive(self, key)
         in_range(self, "dead_end_angle", 0.0, 90.0, hi_open=True)
+        in_range(self, "contact_cone_angle", 0.0, 90.0, hi_open=True)
         at_least(self, "shortcut_candidates", 0)
         at_least(self, "shortcut_span", 2)
         in_range(self, "path_refinement", 0.0, 1.0, lo_open=True)

@@ -38,6 +38,7 @@ blocked_short: false
 # for the moves from nearby nodes that would go past where it stopped (shorter ones stay).
 # Off: measured on the arm only (README, Figure 5).
 contact_cones: false
+contact_cone_angle: 45.0  # the cone's half-angle, as dead_end_angle
 # A candidate inside the goal has a known value (0), so var_σ measures its density among
 # goal nodes only: non-goal nodes nearby say nothing about reaching the goal there.
 goal_variance: true

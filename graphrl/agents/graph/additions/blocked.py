@@ -35,9 +35,10 @@ MIN_STEP_LENGTH = 1e-12
 
 class BlockedCones:
     def __init__(self, graph: StateGraph, queue: ExplorationQueue, planners: GraphPlanners,
-                 radius: float, angle_deg: float) -> None:
+                 radius: float, angle_deg: float, contact_angle_deg: float = 45.0) -> None:
         self.graph, self.queue, self.planners = graph, queue, planners
         self.radius, self.angle_deg = radius, angle_deg
+        self.contact_angle_deg = contact_angle_deg  # the cone of a move stopped part way
         dim = graph.dim
         self.blocked_from = np.zeros((0, dim))  # where a move was blocked at once
         self.blocked_dir = np.zeros((0, dim))   # ... and its unit direction
@@ -76,11 +77,12 @@ class BlockedCones:
         step = targets - origin
         length = axis_norms(step, axis=1, keepdims=True)
         cos = (step / np.maximum(length, MIN_STEP_LENGTH)) @ self.blocked_dir[near].T
-        inside = cos > np.cos(np.radians(self.angle_deg))
         reach = self.blocked_reach[near]
         if not reach.any():  # only moves blocked at once: every length in the cone
-            return inside.any(axis=1)
-        # a move stopped part way: only the moves that go past where it stopped
+            return (cos > np.cos(np.radians(self.angle_deg))).any(axis=1)
+        # a move stopped part way: its own cone, and only the moves that go past its stop
+        inside = cos > np.where(reach > 0.0, np.cos(np.radians(self.contact_angle_deg)),
+                                np.cos(np.radians(self.angle_deg)))
         return (inside & (step @ self.blocked_dir[near].T > reach)).any(axis=1)
 
     def _near(self, origin: np.ndarray) -> np.ndarray:
