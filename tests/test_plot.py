@@ -167,6 +167,16 @@ def test_graph_snapshots_and_figure(compose_cfg, tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert (out / "g_graph.png").stat().st_size > 10_000 and (out / "g_graph.pdf").exists()
+    # two such runs: one figure each, not one overwriting the other
+    run_train(compose_cfg("train.max_training_time=80", "snapshots.first_goal=true",
+                          "seed=1"), tmp_path / "run2")
+    out2 = tmp_path / "fig2"
+    proc = subprocess.run([GRAPHRL, "plot", str(run_dir), str(tmp_path / "run2"), "--out",
+                           str(out2), "--name", "g"], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(f.name for f in out2.glob("g_graph*.png")) == ["g_graph_run.png",
+                                                                 "g_graph_run2.png"]
 
 
 def test_agent_summary_has_median_gap_ci_and_first_goal_time(sweep):

@@ -590,17 +590,21 @@ def plot(
     write_table(collected_table(runs), out / f"{name}_runs.parquet")
     figures = write_figures(runs, out, name, title, statistic)
     plotted = set(runs.run_dir)
-    for p in paths:  # a run with graph snapshots also gets the Fig. 2 panels
-        if (p / "snapshots").is_dir() and (p / "run.json").exists() and str(p) in plotted:
-            from graphrl.analysis.graph_plots import write_graph_figure
-            from graphrl.app.main import build_run_task, load_run
+    # a run with graph snapshots also gets the Fig. 2 panels; each its own file when
+    # several runs are given (they overwrote one another)
+    snapshot_runs = [p for p in paths if (p / "snapshots").is_dir()
+                     and (p / "run.json").exists() and str(p) in plotted]
+    for p in snapshot_runs:
+        from graphrl.analysis.graph_plots import write_graph_figure
+        from graphrl.app.main import build_run_task, load_run
 
-            try:
-                cfg, meta = load_run(p, unfinished_ok=include_unfinished)
-                figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
-                                              f"{name}_graph", title)
-            except ConfigError as err:
-                fail(str(err))
+        stem = f"{name}_graph" if len(snapshot_runs) == 1 else f"{name}_graph_{p.name}"
+        try:
+            cfg, meta = load_run(p, unfinished_ok=include_unfinished)
+            figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
+                                          stem, title)
+        except ConfigError as err:
+            fail(str(err))
     summary = agent_summary(runs)
     markdown = summary_markdown(summary)
     write_table(summary_table(summary), out / f"{name}_summary.parquet")
