@@ -32,6 +32,15 @@ shortcut_region: segment
 shortcut_detours: false
 # the goal chord (on in `graph`) was measured in the puddle worlds only
 shortcut_goal_chord: never
+# contact_cones on here (off in `graph`, where nothing stops a move part way: puddle seed 0
+# is bit-identical with it): a move stopped by contact rules out, from the nodes near its
+# start, the moves into its cone that would go past the stop. Without it 22 % of seed 0's
+# time to its first goal went to moves pressing into a contact state reached before.
+# 20 seeds (0-19), 3000 s: median gap 6.38 -> 2.70 %, worst 28.61 -> 5.40 %, better on 15
+# (Wilcoxon p = 0.002); median first goal 549 -> 275 s, not separable (p = 0.25). README,
+# Figure 5, "Contact cones"
+contact_cones: true
+contact_cone_angle: 45.0
 # goal_bias_repeat stays every_step (as in `graph`): with `once`, over Fig. 5's 10 seeds
 # and the blocked cones' fallback fix of 2026-12-20, the median gap 2.92 -> 7.64 %
 # (without the fix 6.31 -> 5.70 %; README, Figure 5). With `until_repeated` (no retry from
