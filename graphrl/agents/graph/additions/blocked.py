@@ -33,6 +33,10 @@ from graphrl.tasks.norms import axis_norms
 MIN_STEP_LENGTH = 1e-12
 
 
+def _unit(step: np.ndarray) -> np.ndarray:
+    return step / max(float(np.linalg.norm(step)), MIN_STEP_LENGTH)
+
+
 class BlockedCones:
     def __init__(self, graph: StateGraph, queue: ExplorationQueue, planners: GraphPlanners,
                  radius: float, angle_deg: float, contact_angle_deg: float = 45.0) -> None:
@@ -50,24 +54,22 @@ class BlockedCones:
         self.pruned = 0    # Q items and untried edges dropped
 
     def blocked(self, origin: np.ndarray, target: np.ndarray) -> None:
-        self._record(origin, target, 0.0)
+        self._record(origin, _unit(target - origin), 0.0)
 
     def stopped(self, origin: np.ndarray, target: np.ndarray, reached: np.ndarray) -> None:
         """Addition (contact_cones): the move from origin to target stopped at `reached`."""
-        direction = self._record(origin, target, None)
-        self.blocked_reach[-1] = float((reached - origin) @ direction)
+        direction = _unit(target - origin)
+        self._record(origin, direction, float((reached - origin) @ direction))
 
-    def _record(self, origin: np.ndarray, target: np.ndarray, reach: float | None) -> np.ndarray:
-        step = target - origin
-        direction = step / max(float(np.linalg.norm(step)), MIN_STEP_LENGTH)
+    def _record(self, origin: np.ndarray, direction: np.ndarray, reach: float) -> None:
         self.blocked_from = np.vstack([self.blocked_from, origin[None]])
         self.blocked_dir = np.vstack([self.blocked_dir, direction[None]])
-        self.blocked_reach = np.append(self.blocked_reach, 0.0 if reach is None else reach)
+        self.blocked_reach = np.append(self.blocked_reach, reach)
         self.recorded += 1
-        return direction
 
     def in_cone(self, origin: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Whether moving from `origin` to each target repeats a move seen blocked at once."""
+        """Whether moving from `origin` to each target repeats a move seen blocked at once,
+        or goes past where a move into the same cone stopped (contact_cones)."""
         blocked = np.zeros(len(targets), dtype=bool)
         if not len(self.blocked_from) or not len(targets):
             return blocked
