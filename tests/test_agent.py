@@ -617,7 +617,7 @@ def test_a_goal_chord_switch_that_is_not_one_of_its_values_is_refused(compose_cf
     stored run's boolean is upgraded: true is `always`, false `never`)."""
     from omegaconf import OmegaConf
 
-    from graphrl.app.main import upgraded_config
+    from graphrl.app.upgrade import upgraded_config
     from graphrl.params import ConfigError
 
     with pytest.raises(ConfigError, match="shortcut_goal_chord.*never, always, final"):

@@ -172,7 +172,7 @@ def test_a_resumed_sweep_after_a_new_switch_is_one_group_in_the_tables(finished,
     and `plot` then group them with the new ones by the config as today's code reads it."""
     import shutil
 
-    from graphrl.app.main import upgraded_config
+    from graphrl.app.upgrade import upgraded_config
 
     _, run = finished
     sweep = tmp_path / "sweep"
@@ -205,7 +205,7 @@ def test_a_resumed_sweep_after_a_new_switch_is_one_group_in_the_tables(finished,
 def test_a_run_with_the_renamed_goal_bias_switch_still_loads(once, repeat):
     from omegaconf import OmegaConf
 
-    from graphrl.app.main import _upgrade
+    from graphrl.app.upgrade import upgrade_config as _upgrade
 
     # main at 5dec8b7 wrote `goal_bias_once`; 3267093 made it `goal_bias_repeat`
     old = OmegaConf.create({"agent": {"kind": "graph", "goal_bias_once": once},
@@ -218,7 +218,7 @@ def test_a_run_with_the_renamed_goal_bias_switch_still_loads(once, repeat):
 def test_a_run_from_before_the_task_chose_its_delta_keeps_the_delta_it_ran_with():
     from omegaconf import OmegaConf
 
-    from graphrl.app.main import _upgrade
+    from graphrl.app.upgrade import upgrade_config as _upgrade
 
     old = OmegaConf.create({"agent": {"kind": "graph"}, "controller": {"delta": 0.01},
                             "task": {"kind": "puddle"}, "train": {}})

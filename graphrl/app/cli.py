@@ -525,7 +525,7 @@ INCLUDE_UNFINISHED = typer.Option(
 def _collect(paths: list[Path], include_unfinished: bool):
     """The runs under paths, grouped; one line naming a broken file given as a run."""
     from graphrl.analysis.summary import collect_runs
-    from graphrl.app.main import upgraded_config
+    from graphrl.app.upgrade import upgraded_config
     from graphrl.params import ConfigError
 
     for p in paths:
