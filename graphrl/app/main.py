@@ -20,7 +20,6 @@ import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import OmegaConfBaseException
 
 from graphrl import oracle as oracle_lib
 from graphrl.agents import agent_kind, make_agent, make_policy
@@ -41,8 +40,8 @@ from graphrl.analysis.results import (
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.app.progress import RunProgress
-from graphrl.app.upgrade import upgrade_config, upgraded_config
 from graphrl.app.provenance import float_environment
+from graphrl.app.upgrade import upgrade_config, upgraded_config
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import is_planner, require_ompl
 from graphrl.planners_known_map.policy import PATH_TABLE
