@@ -13,8 +13,9 @@ from omegaconf import OmegaConf
 
 from graphrl.analysis.arm_plots import exploration_figure
 from graphrl.analysis.plots import save_png_pdf
-from graphrl.analysis.results import read_json
-from graphrl.app.main import _upgrade, build_run_task
+from graphrl.app.main import build_run_task
+from graphrl.app.upgrade import upgrade_config
+from graphrl.files import read_json
 
 
 def main() -> None:
@@ -25,7 +26,7 @@ def main() -> None:
     ap.add_argument("--name", default="arm_exploration")
     args = ap.parse_args()
     meta = read_json(args.runs[0] / "run.json")
-    task = build_run_task(_upgrade(OmegaConf.create(meta["config"])), label=meta["task"])
+    task = build_run_task(upgrade_config(OmegaConf.create(meta["config"])), label=meta["task"])
     labels = args.labels or [f"seed {read_json(r / 'run.json')['seed']}" for r in args.runs]
     fig = exploration_figure(task, args.runs, labels)
     for path in save_png_pdf(fig, args.out, args.name):

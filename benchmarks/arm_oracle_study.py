@@ -30,9 +30,9 @@ def main() -> None:
 
     from hydra import compose, initialize_config_dir
 
-    from graphrl.analysis.results import write_json
     from graphrl.app.config import CONF_DIR
     from graphrl.app.main import build_run_task, optimal_return
+    from graphrl.files import write_json
     from graphrl.oracle.study import richardson, subbox_study
 
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):

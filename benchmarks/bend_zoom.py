@@ -17,8 +17,8 @@ import pyarrow.parquet as pq
 
 from graphrl.analysis.graph_plots import PATH
 from graphrl.analysis.plots import save_png_pdf
-from graphrl.analysis.results import read_json
 from graphrl.app.main import build_run_task, load_run
+from graphrl.files import read_json
 
 
 def main(out: str, name: str, box: str, runs: list[str]) -> None:

@@ -15,8 +15,9 @@ import time
 from pathlib import Path
 
 from graphrl.analysis.grid_optimum import grid_optimum
-from graphrl.analysis.results import gap_percent_of, read_json
+from graphrl.analysis.results import gap_percent_of
 from graphrl.app.main import build_run_task, load_run
+from graphrl.files import read_json
 
 print("| run | cells | grid optimum, planned | grid optimum, replayed (gap %) | "
       "run's final return (gap %) | seconds |")

@@ -20,11 +20,12 @@ import pytest
 from typer.testing import CliRunner
 
 from graphrl.analysis.plots import agent_curves
-from graphrl.analysis.results import metrics_table, write_table
+from graphrl.analysis.results import metrics_table
 from graphrl.analysis.summary import agent_summary, collect_runs, seed_table
 from graphrl.app import main as app_main
 from graphrl.app.cli import Job, app, report_jobs
 from graphrl.app.main import Interrupted, run_completed, run_train
+from graphrl.files import write_table
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
 

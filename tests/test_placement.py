@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from graphrl.analysis import placement as pl
-from graphrl.analysis.results import metrics_table, write_table
+from graphrl.analysis.results import metrics_table
+from graphrl.files import write_table
 
 
 def test_distance_to_polyline():

@@ -13,8 +13,9 @@ import pyarrow.parquet as pq
 import pytest
 
 from graphrl.analysis.plots import step_resample
-from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, metrics_table, write_table
+from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, metrics_table
 from graphrl.analysis.summary import bootstrap_mean_ci, collect_runs, seed_table
+from graphrl.files import write_table
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
 OPT = -1.2

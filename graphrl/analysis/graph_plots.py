@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
 from graphrl.analysis.plots import STYLE, save_png_pdf
-from graphrl.analysis.results import read_json, read_parquet
+from graphrl.files import read_json, read_parquet
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 
 

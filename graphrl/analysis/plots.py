@@ -11,13 +11,13 @@ from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from graphrl.analysis.results import _atomic
 from graphrl.analysis.summary import (
     GAP_THRESHOLDS,
     bootstrap_mean_ci,
     bootstrap_median_ci,
     gap_percent_of,
 )
+from graphrl.files import atomic_write
 from graphrl.planners_known_map import KNOWN_MAP
 
 STATISTICS = {"mean": bootstrap_mean_ci, "median": bootstrap_median_ci}
@@ -84,7 +84,7 @@ def save_figure(fig: Figure, path: Path) -> None:
     timestamps so the same data gives the same file."""
     fmt = path.suffix.lstrip(".")
     metadata = {"CreationDate": None} if fmt == "pdf" else {"Software": None}
-    _atomic(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI, metadata=metadata))
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=DPI, metadata=metadata))
 
 
 def save_png_pdf(fig: Figure, out: Path, stem: str) -> list[Path]:

@@ -16,14 +16,8 @@ from typing import Any
 
 import pandas as pd
 
-from graphrl.analysis.results import (
-    COMPLETED,
-    RunFileError,
-    fingerprint,
-    read_json,
-    read_metrics,
-    run_status,
-)
+from graphrl.analysis.results import COMPLETED, fingerprint, read_metrics, run_status
+from graphrl.files import RunFileError, read_json
 
 # keys that do not change a run's result: left out of the group fingerprint (snapshots
 # roll out on their own generator)

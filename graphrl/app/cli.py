@@ -449,7 +449,8 @@ def _mode_known(args: list[str]):
 
 def report_jobs(jobs: list[Job]) -> None:
     """After a sweep: one line per job that did not complete, and exit 2 if any."""
-    from graphrl.analysis.results import COMPLETED, RunFileError, read_json, run_status
+    from graphrl.analysis.results import COMPLETED, run_status
+    from graphrl.files import RunFileError, read_json
 
     failed = 0
     for job in jobs:
@@ -575,13 +576,13 @@ def plot(
         if not p.exists():
             fail(f"path {str(p)!r} does not exist")
     from graphrl.analysis.plots import write_figures
-    from graphrl.analysis.results import write_table, write_text
     from graphrl.analysis.summary import (
         agent_summary,
         collected_table,
         summary_markdown,
         summary_table,
     )
+    from graphrl.files import write_table, write_text
     from graphrl.params import ConfigError
 
     runs = _collect(paths, include_unfinished)
@@ -631,7 +632,7 @@ def known_map(
         known_map_markdown,
         write_known_map,
     )
-    from graphrl.analysis.results import write_text
+    from graphrl.files import write_text
 
     runs = _collect(paths, include_unfinished=False)
     if not has_planner_runs(runs):
@@ -655,8 +656,8 @@ def placement(
     import pandas as pd
 
     from graphrl.analysis import placement as pl
-    from graphrl.analysis.results import write_text
     from graphrl.app.main import build_run_task, load_run
+    from graphrl.files import write_text
     from graphrl.params import ConfigError
 
     runs = sorted({f.parent for p in paths for f in Path(p).rglob("graph_nodes.parquet")
@@ -703,8 +704,8 @@ def gaps(
     from graphrl.analysis import gap_split as gs
     from graphrl.analysis.gap_split import GAP_SCHEMA
     from graphrl.analysis.plots import save_png_pdf
-    from graphrl.analysis.results import read_json, read_parquet, write_table, write_text
     from graphrl.app.main import build_run_task, load_run
+    from graphrl.files import read_json, read_parquet, write_table, write_text
     from graphrl.params import ConfigError
 
     runs = sorted({f.parent for p in paths for f in Path(p).rglob("best_path.parquet")

@@ -28,17 +28,11 @@ import pyarrow as pa
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from graphrl.analysis.results import (
-    COMPLETED,
-    INTERRUPTED,
-    gap_percent_of,
-    metrics_table,
-    write_json,
-    write_table,
-)
+from graphrl.analysis.results import COMPLETED, INTERRUPTED, gap_percent_of, metrics_table
 from graphrl.app import config
 from graphrl.app.config import plain
 from graphrl.app.provenance import float_environment
+from graphrl.files import write_json, write_table
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import OMPLPlannerParams, label, require_ompl
 from graphrl.planners_known_map.policy import PATH_TABLE, WaypointPolicy

@@ -27,21 +27,17 @@ from graphrl.analysis.results import (
     COMPLETED,
     FAILED,
     INTERRUPTED,
-    RunFileError,
     fingerprint,
     gap_percent_of,
     metrics_table,
-    read_json,
-    read_parquet,
     run_status,
-    write_json,
-    write_table,
 )
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, TrainConfig, plain
 from graphrl.app.progress import RunProgress
 from graphrl.app.provenance import float_environment
 from graphrl.app.upgrade import upgrade_config, upgraded_config
+from graphrl.files import RunFileError, read_json, read_parquet, write_json, write_table
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import is_planner, require_ompl
 from graphrl.planners_known_map.policy import PATH_TABLE

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from graphrl.analysis.results import write_json
+from graphrl.files import write_json
 from graphrl.oracle.fmm import oracle_return
 from graphrl.oracle.optimise import MARGIN, optimise_path
 from graphrl.oracle.path import descend, refine, resample
