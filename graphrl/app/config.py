@@ -10,6 +10,7 @@ any unknown, missing or out-of-range value.
 from __future__ import annotations
 
 import dataclasses
+import types
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -80,7 +81,9 @@ def _thawed(cls: type) -> type:
         if f.default is not dataclasses.MISSING:
             spec["default"] = f.default
         elif f.default_factory is not dataclasses.MISSING:
-            spec["default_factory"] = f.default_factory
+            factory = f.default_factory  # a nested dataclass's default is its twin's
+            spec["default_factory"] = (_thawed(factory) if isinstance(factory, type)
+                                       and dataclasses.is_dataclass(factory) else factory)
         fields.append((f.name, _thawed_type(hints[f.name]), dataclasses.field(**spec)))
     # importable by name (graphrl.app.config.<Name>Schema): multirun launchers pickle the
     # config store to their workers, and a class pickled by value would lose the identity
@@ -98,6 +101,9 @@ def _thawed_type(hint: Any) -> Any:
     if dataclasses.is_dataclass(hint):
         return _thawed(hint)
     args = typing.get_args(hint)
+    if typing.get_origin(hint) in (typing.Union, types.UnionType) and type(None) in args:
+        (inner,) = [a for a in args if a is not type(None)]
+        return typing.Optional[_thawed_type(inner)]  # noqa: UP045 (OmegaConf reads Optional)
     if typing.get_origin(hint) is list and args and dataclasses.is_dataclass(args[0]):
         return list[_thawed(args[0])]
     return hint

@@ -7,7 +7,9 @@ from __future__ import annotations
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from graphrl.agents.graph.additions.params import AdditionsParams
 from graphrl.app.config import plain
+from graphrl.params import ConfigError
 
 # Runs written before the schedules moved into the graph agent's config and the tasks
 # named their kind and oracle grids: what those runs used, so they still load.
@@ -22,31 +24,8 @@ def upgrade_config(cfg: DictConfig) -> DictConfig:
         del cfg["schedule"]
     cfg.controller.pop("name", None)
     cfg.train.setdefault("eval_every_time", None)  # runs from before it: episodes only
-    if cfg.agent.get("kind") == "graph":
-        # runs from before these additions had switches: the behaviour they had then
-        cfg.agent.setdefault("link_came_from", True)
-        cfg.agent.setdefault("bound_gp_mean", True)
-        cfg.agent.setdefault("shortcut_span", 2)
-        cfg.agent.setdefault("blocked_short", False)
-        cfg.agent.setdefault("contact_cones", False)
-        cfg.agent.setdefault("contact_cone_angle", 45.0)
-        cfg.agent.setdefault("shortcut_new_states", False)
-        cfg.agent.setdefault("bound_exploration_edges", False)
-        cfg.agent.setdefault("eligible_sigma_max", False)
-        cfg.agent.setdefault("bound_edge_rewards", False)
-        cfg.agent.setdefault("path_refinement", 1.0)
-        cfg.agent.setdefault("shortcut_region", "segment")
-        cfg.agent.setdefault("shortcut_detours", False)
-        cfg.agent.setdefault("new_states_only", False)
-        cfg.agent.setdefault("shortcut_spacing", None)
-        cfg.agent.setdefault("shortcut_final_spacing", None)
-        cfg.agent.setdefault("shortcut_goal_chord", "never")
-        cfg.agent.setdefault("heuristic_weight", 1.0)
-        if isinstance(cfg.agent.shortcut_goal_chord, bool):  # a boolean until 2026-12-21
-            cfg.agent.shortcut_goal_chord = "always" if cfg.agent.shortcut_goal_chord else "never"
-        # main at 5dec8b7 had the boolean goal_bias_once, renamed in 3267093
-        once = cfg.agent.pop("goal_bias_once", False)
-        cfg.agent.setdefault("goal_bias_repeat", "once" if once else "every_step")
+    if cfg.agent.get("kind") == "graph" and "additions" not in cfg.agent:
+        cfg.agent = _nested_additions(plain(cfg.agent))
     for marker, kind, grids in _OLD_TASK_KINDS:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind
@@ -59,6 +38,56 @@ def upgrade_config(cfg: DictConfig) -> DictConfig:
         cfg.task.setdefault("oracle_corridor", [])
         cfg.task.setdefault("oracle_corridor_pad", 0.2)
     return cfg
+
+
+# Runs written while the graph agent's additions were flat switches: what each switch did
+# then, nested as `agent.additions.<name>`. A key missing from a run is one from before it
+# existed, at what the run did then.
+_SWITCHES = ("goal_variance", "blocked_variance", "goal_ends_exploration", "link_came_from",
+             "bound_gp_mean", "bound_exploration_edges", "bound_edge_rewards")
+_SWITCHES_ON_BEFORE = ("link_came_from", "bound_gp_mean")  # on before they had a switch
+_SHORTCUT_KEYS = {"span": ("shortcut_span", 2), "new_states": ("shortcut_new_states", False),
+                  "region": ("shortcut_region", "segment"),
+                  "detours": ("shortcut_detours", False),
+                  "spacing": ("shortcut_spacing", None),
+                  "final_spacing": ("shortcut_final_spacing", None),
+                  "goal_chord": ("shortcut_goal_chord", "never")}
+# switches since removed (docs/additions.md): a run that had one on cannot be replayed
+_REMOVED = {"goal_bias_repeat": "every_step", "goal_bias_once": False,
+            "rescore_targets": False, "blocked_short": False, "new_states_only": False,
+            "heuristic_weight": 1.0, "eligible_sigma_max": False}
+
+
+def _nested_additions(agent: dict) -> DictConfig:
+    a = dict(agent)
+    for key, off in _REMOVED.items():
+        value = a.pop(key, off)
+        if value != off:
+            raise ConfigError(f"agent.{key}", f"={value!r} is an addition graphrl no longer "
+                              f"has (only {off!r} can be reloaded; docs/additions.md)")
+    adds: dict = {name: None for name in AdditionsParams.__dataclass_fields__}
+    if a.pop("goal_bias", False):
+        adds["goal_bias"] = {}
+    n = a.pop("shortcut_candidates", 0)
+    shortcut = {k: a.pop(old, default) for k, (old, default) in _SHORTCUT_KEYS.items()}
+    if isinstance(shortcut["goal_chord"], bool):  # once a boolean
+        shortcut["goal_chord"] = "always" if shortcut["goal_chord"] else "never"
+    if n > 0:
+        adds["shortcuts"] = {"candidates": n, **shortcut}
+    cones = {"radius": a.pop("dead_end_radius", 0.05), "angle": a.pop("dead_end_angle", 45.0),
+             "contact_angle": a.pop("contact_cone_angle", 45.0)}
+    if not a.pop("contact_cones", False):
+        cones["contact_angle"] = None
+    if a.pop("blocked_cones", False):
+        adds["blocked_cones"] = cones
+    for name in _SWITCHES:
+        if a.pop(name, name in _SWITCHES_ON_BEFORE):
+            adds[name] = {}
+    factor = a.pop("path_refinement", 1.0)
+    if factor < 1.0:
+        adds["path_refinement"] = {"factor": factor}
+    a["additions"] = adds
+    return OmegaConf.create(a)
 
 
 def upgraded_config(config: dict) -> dict:

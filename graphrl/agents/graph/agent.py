@@ -12,13 +12,12 @@ Nothing in this package can reach puddles, obstacles or the reward function.
 * planners      §4.4 replan: V, V^exp, c(x^S, ·)
 * selection     §4.5 select the next edge from V^exp
 * insertion     §4.6 insert_new_node, update_edge, exploration edges
-* additions/    what goes beyond the paper, each behind its own switch (see its docstring)
+* additions/    what goes beyond the paper: components behind the hooks of
+                `additions.base.Addition`, called as `self.additions.<hook>(...)`; with none
+                composed (`agent=graph_paper`) every hook is the paper's
 """
 
 from __future__ import annotations
-
-from dataclasses import replace
-from functools import partial
 
 import numpy as np
 import pyarrow as pa
@@ -27,12 +26,9 @@ from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.agents.graph import sampling
-from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
-from graphrl.agents.graph.additions.goal_bias import GoalBias
-from graphrl.agents.graph.additions.goal_nodes import GoalVariance
-from graphrl.agents.graph.additions.rescore import TargetRescoring
-from graphrl.agents.graph.additions.shortcuts import ShortcutCandidates
-from graphrl.agents.graph.exploration import ExplorationScorer, VarianceRule
+from graphrl.agents.graph.additions.base import MoveOutcome
+from graphrl.agents.graph.additions.registry import additions as compose_additions
+from graphrl.agents.graph.exploration import ExplorationScorer
 from graphrl.agents.graph.insertion import GraphInsertion, InsertedNode
 from graphrl.agents.graph.params import GraphAgentParams
 from graphrl.agents.graph.planners import GraphPlanners
@@ -42,62 +38,24 @@ from graphrl.agents.graph.selection import Action, select_action
 from graphrl.tasks.base import EnvironmentInterface, Prior, Transition
 
 
-def weighted_heuristic(prior: Prior, weight: float) -> Prior:
-    """Addition (heuristic_weight): the prior as the exploration scores see it, with V̂
-    times w > 0. Until a node reaches the goal every node's value is V̂'s (the GP has
-    nothing else), so σ = c(x^S, x̃) + V̂(x̃) orders the candidates as A* orders its open
-    list. V̂ <= 0: w > 1 makes it weighted A* (greedier, a first path with fewer expansions
-    where V̂ leads the right way), w < 1 a weaker, still optimistic heuristic (broader)."""
-    if weight == 1.0:
-        return prior
-    v_hat = prior.optimistic_value
-    return replace(prior, optimistic_value=lambda x: weight * v_hat(x))
-
-
 class GraphAgent:
     name = "graph"
 
     def __init__(self, prior: Prior, params: GraphAgentParams, rng: np.random.Generator) -> None:
         self.prior, self.p, self.rng = prior, params, rng
         self.controller = prior.controller
+        # the additions' hooks; their components are built once the paper's parts exist
+        self.additions = compose_additions(params.additions)
         self.graph = StateGraph(prior.dim)
         self.queue = ExplorationQueue(prior.dim)
-        self.planners = GraphPlanners(self.graph, params.goal_ends_exploration,
-                                      params.bound_exploration_edges,
-                                      params.eligible_sigma_max)
-        # the additions: None when switched off, so with all off only Algorithm 1 runs
-        self.goal_bias = (GoalBias(prior, params.goal_bias_repeat)
-                          if params.goal_bias and prior.goal_known else None)
-        self.cones = (BlockedCones(self.graph, self.queue, self.planners,
-                                   params.dead_end_radius, params.dead_end_angle,
-                                   params.contact_cone_angle)
-                      if params.blocked_cones else None)
-        self.dead_ends = (DeadEndVariance(prior.dim, params.beta, params.gp_neighbours,
-                                          params.gp_noise)
-                          if params.blocked_variance else None)
-        self.goal_variance = (GoalVariance(self.graph, params.beta, params.gp_noise)
-                              if params.goal_variance else None)
-        # the order is the order the variance bounds apply in
-        rules: tuple[VarianceRule, ...] = tuple(
-            r for r in (self.goal_variance, self.dead_ends) if r is not None)
-        self.scorer = ExplorationScorer(weighted_heuristic(prior, params.heuristic_weight),
-                                        self.graph, params.beta, params.gp_neighbours,
+        self.planners = GraphPlanners(self.graph, self.additions)
+        self.scorer = ExplorationScorer(prior, self.graph, params.beta, params.gp_neighbours,
                                         params.gp_noise, self.planners.value,
-                                        self.planners.path_value, rules, params.bound_gp_mean)
+                                        self.planners.path_value, self.additions)
         self.insertion = GraphInsertion(prior, self.graph, self.planners, self.queue,
                                         self.scorer, params.neighbour_radius, params.beta,
-                                        params.goal_ends_exploration, params.link_came_from,
-                                        params.bound_edge_rewards)
-        self.shortcuts = (ShortcutCandidates(prior, rng, self.graph, self.planners,
-                                             params.shortcut_candidates, params.shortcut_span,
-                                             params.shortcut_new_states,
-                                             params.shortcut_region,
-                                             params.shortcut_detours,
-                                             params.shortcut_spacing,
-                                             params.shortcut_goal_chord == "always")
-                          if params.shortcut_candidates > 0 else None)
-        self.rescoring = (TargetRescoring(self.queue, self.scorer)
-                          if params.rescore_targets else None)
+                                        self.additions)
+        self.additions.bind(self)
         self.episode = 0
         self._sched_cache: dict[Schedule, float] = {}
         self.training_time = 0.0
@@ -118,14 +76,7 @@ class GraphAgent:
     def train_episode(self, env: EnvironmentInterface, max_episode_time: float,
                       time_left: float) -> EpisodeStats:
         state = env.reset()
-        if self.shortcuts is not None and self.episode >= self.p.schedule.last_episode:
-            # additions (shortcut_final_spacing, shortcut_goal_chord=final): once the
-            # schedules have run their course (the steps and θexp_min at their finest),
-            # the shortcuts refine the path finer, and its final leg towards the goal
-            if self.p.shortcut_final_spacing is not None:
-                self.shortcuts.refine(self.p.shortcut_final_spacing)
-            if self.p.shortcut_goal_chord == "final":
-                self.shortcuts.chord_to_goal()
+        self.additions.start_episode(self.episode)
         x = 0  # line 3: x = x^S
         tally = EpisodeTally()
         # lines 4, 27: until x is terminal (or the episode's time is up)
@@ -135,14 +86,14 @@ class GraphAgent:
             # lines 5-6: N_t candidates x̃ = sample_new_node(), scored as one batch
             candidates = self.sample_new_node(x)
             n_random = len(candidates)
-            if self.shortcuts is not None:
-                candidates = np.vstack([candidates, self.shortcuts.candidates(x)])
+            extra = self.additions.path_candidates(x)  # exempt from line 8
+            if extra is not None:
+                candidates = np.vstack([candidates, extra])
             score = self.scorer.exploration_score(candidates, x)        # line 7
-            keep = self.density_test(candidates, score.var, n_random, x)   # line 8
+            keep = self.density_test(score.var, n_random, x)            # line 8
             self.queue.insert_exploration_node(x, candidates[keep], score.sigma[keep],
                                                score.exit_value[keep])  # line 9
-            if self.cones is not None:
-                self.cones.prune(x)  # untried moves from x into a blocked cone leave Q and G
+            self.additions.candidates_queued(x)
             self.replan()                                     # line 12
             action = self.select_action(x, state)             # line 13
             tr = env.execute(self.controller, action.target)  # lines 14-15
@@ -158,73 +109,45 @@ class GraphAgent:
         """§4.1: the candidates around node x that could become new states.
 
         `fallback`: for a step from a node where nothing known leads anywhere (line 13
-        has no option). If the blocked cones rule out every candidate there, the drawn
-        ones are returned as they are: a node whose every direction was seen blocked
-        nearby would otherwise have no move at all, and the agent pressed into the same
-        obstacle for the rest of the episode (arm, Fig. 5's seed 2: 580 s of its 3000 s
-        in such steps; README, Figure 5).
+        has no option); an addition that filters candidates may then keep them all.
         """
         here = self.graph.positions[x]
         n = max(1, int(round(self._sched(self.p.schedule.n_candidates))))
         t_max = self._sched(self.p.schedule.t_max)
         cand = sampling.sample_new_node(self.prior, self.rng, here, n,
                                         self._sched(self.p.schedule.t_min), t_max)
-        if self.goal_bias is not None:
-            near = self.goal_bias.candidates(here, t_max, x, self.state)
-            if near is not None:
-                cand = np.vstack([cand, near])
+        extra = self.additions.extra_candidates(x, here, t_max, self.state)
+        if extra is not None:
+            cand = np.vstack([cand, extra])
         keep = sampling.admissible(self.prior, here, cand)
-        if self.cones is not None:
-            free = keep & ~self.cones.in_cone(here, cand)
-            keep = free if free.any() or not fallback else keep
+        keep = self.additions.keep_candidates(here, cand, keep, fallback)
         return cand[keep]
 
-    def density_test(self, candidates: np.ndarray, var: np.ndarray, n_random: int,
-                     x: int) -> np.ndarray:
+    def density_test(self, var: np.ndarray, n_random: int, x: int) -> np.ndarray:
         """Line 8: which candidates sampled at node x are kept (var_σ above θexp_min).
 
-        The shortcut candidates (after the first n_random) are exempt: one lies next to the
-        node it would replace, so its variance is low by construction and the test would
-        reject nearly every one. (Testing the triangle's candidates too measured worse on
-        the maze: README, "Shortcuts in the path triangle".)
-
-        Addition (new_states_only): a candidate within δ of a node is also rejected. Line 20
-        makes an arrival there that node, so exploring it adds no state; late in a run, with
-        θexp_min lowered along the path, such candidates passed the variance test and held
-        the θσ window (puddle seed 8 at 1800 s: 1228 of its 1312 targets).
+        Candidates after the first n_random come from an addition's `path_candidates`
+        and are exempt: one lies next to the node it would replace, so its variance is low
+        by construction.
         """
         keep = var > self.theta_exp_min(x)
-        if self.p.new_states_only and n_random:
-            nearest, _ = self.graph.k_nearest(candidates[:n_random], 1)
-            keep[:n_random] &= nearest[:, 0] > self.controller.delta
-        if self.shortcuts is not None:
-            keep[n_random:] = True
+        keep[n_random:] = True
         return keep
 
     def theta_exp_min(self, x: int) -> float:
-        """Line 8's density threshold for the candidates sampled at node x.
-
-        Addition (path_refinement < 1): at a node of the best path it is lower by that
-        factor, so refinement concentrates along the path as θexp_min falls (the paper's
-        "refinement in critical regions"), while exploration elsewhere keeps the schedule's.
-        """
-        theta = self._sched(self.p.schedule.theta_exp_min)
-        if self.p.path_refinement < 1.0 and self.planners.on_best_path(x):
-            theta *= self.p.path_refinement
-        return theta
+        """Line 8's density threshold for the candidates sampled at node x."""
+        return self.additions.theta_exp_min(x, self._sched(self.p.schedule.theta_exp_min))
 
     def replan(self) -> None:
         """Line 12: [V, V^exp, Q] = replan(G)."""
-        rescore = (None if self.rescoring is None else
-                   partial(self.rescoring.rescore, self._sched(self.p.schedule.theta_exp_min)))
         self.planners.replan(self.queue, self._sched(self.p.schedule.theta_sigma),
-                             self.insertion.stale_exploration_edges, rescore)
+                             self.insertion.stale_exploration_edges)
 
     def select_action(self, x: int, state: np.ndarray) -> Action:
         """Line 13: the next edge, ε-greedy on V^exp."""
         return select_action(x, state, self.prior, self.graph, self.queue, self.planners,
                              self.p.epsilon, self.rng,
-                             partial(self.sample_new_node, fallback=True))
+                             lambda x: self.sample_new_node(x, fallback=True))
 
     def incorporate(self, x: int, action: Action, tr: Transition) -> int:
         """Lines 16-26: edge replacement, insert_new_node, update_edge; returns the new x."""
@@ -235,26 +158,11 @@ class GraphAgent:
         if tr.duration <= 0.0:
             return x  # nothing happened: no edge was traversed
         reached = tr.state
-        if self.goal_bias is not None and action.item is not None:
-            self.goal_bias.missed(x, action.target, reached, self.state)
-        blocked_from = None
-        if self.prior.distance(g.positions[x], reached) <= delta:
-            blocked_from = g.positions[x]  # blocked at once
-        elif self.p.blocked_short and self.prior.distance(reached, action.target) > delta:
-            # addition (blocked_short): the controller stopped short of its target (it
-            # reports arrival within δ), so the rest of the move is blocked from where it
-            # stopped: the same event, at the state reached
-            blocked_from = reached
-        if blocked_from is not None:
-            # an event for the additions that learn from it
-            for listener in (self.dead_ends, self.cones):
-                if listener is not None:
-                    listener.blocked(blocked_from, action.target)
-        elif (self.p.contact_cones and self.cones is not None
-              and self.prior.distance(reached, action.target) > delta):
-            # addition (contact_cones): stopped part way, by contact; the moves from here
-            # that would go past that point join the cones
-            self.cones.stopped(g.positions[x], action.target, reached)
+        origin = g.positions[x]
+        self.additions.move_outcome(MoveOutcome(
+            node=x, origin=origin, start=self.state, target=action.target, reached=reached,
+            blocked=bool(self.prior.distance(origin, reached) <= delta),
+            short=bool(self.prior.distance(reached, action.target) > delta)))
         if action.node is not None:
             if self.prior.distance(g.positions[action.node], reached) <= delta:
                 self.update_edge(x, action.node, tr.reward)  # line 25

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 from numpy.linalg import _umath_linalg  # np.linalg.solve's gufunc
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph import gp_kernels
+from graphrl.agents.graph.additions.base import PAPER, Addition
 from graphrl.tasks.base import Prior
 
 
@@ -147,13 +147,6 @@ def _singular(err: str, flag: int) -> None:
     raise np.linalg.LinAlgError("Singular matrix")
 
 
-class VarianceRule(Protocol):
-    """An addition that lowers var_σ where the GP over nodes cannot see what is known."""
-
-    def __call__(self, points: np.ndarray, in_goal: np.ndarray,
-                 var: np.ndarray) -> np.ndarray: ...
-
-
 @dataclass(frozen=True)
 class Score:
     """exploration_score of a batch of candidates."""
@@ -173,14 +166,12 @@ class ExplorationScorer:
     def __init__(self, prior: Prior, graph: StateGraph, beta: float, gp_neighbours: int,
                  gp_noise: float, value: Callable[[np.ndarray], np.ndarray],
                  path_value: Callable[[np.ndarray], np.ndarray],
-                 variance_rules: tuple[VarianceRule, ...] = (),
-                 bound_mean: bool = True) -> None:
+                 hooks: Addition = PAPER) -> None:
         self.prior, self.graph = prior, graph
         self.controller = prior.controller
         self.beta, self.gp_neighbours, self.gp_noise = beta, gp_neighbours, gp_noise
         self.value, self.path_value = value, path_value  # V(·) and c(x^S, ·)
-        self.variance_rules = variance_rules             # additions, applied in order
-        self.bound_mean = bound_mean                     # addition `bound_gp_mean`
+        self.hooks = hooks  # the additions' say in V̂(x̃) and var_σ(x̃)
         self._node_v_hat = np.zeros(0)  # V̂ at each node, computed once (see add_node)
 
     def add_node(self, x: np.ndarray) -> None:
@@ -223,16 +214,8 @@ class ExplorationScorer:
         # with an unknown goal only visited states may be tested for membership
         in_goal = (self.prior.in_goal(candidates) if self.prior.goal_known
                    else np.zeros(len(candidates), dtype=bool))
-        # addition (bound_gp_mean): V̂ is an upper bound; the GP may only refine it downwards
-        # (its weights can extrapolate above it), and the value-to-go inside the goal is 0.
-        # Off, the mean is only kept <= 0 (every reward is negative, and the planners need
-        # exit costs >= 0: a mean above 0 stopped 22 of 40 runs of graph_paper)
-        v_hat = (np.where(in_goal, 0.0,
-                          np.minimum(pred.mean, prior_v_hat))
-                 if self.bound_mean else np.minimum(pred.mean, 0.0))
-        var = pred.var
-        for rule in self.variance_rules:
-            var = rule(candidates, in_goal, var)
+        v_hat = self.hooks.gp_mean(pred.mean, prior_v_hat, in_goal)
+        var = self.hooks.variance(candidates, in_goal, pred.var)
         r_hat = -self.controller.planned_duration(self.graph.positions[parents], candidates)
         exit_value = r_hat + v_hat
         sigma = self.path_value(parents) + exit_value

@@ -15,6 +15,7 @@ from numba import njit
 
 from graphrl.agents.common.edge_arrays import EDGE_OUT_SLOT, FLAGS, VISITED
 from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.additions.base import PAPER, Addition
 from graphrl.agents.graph.exploration import ExplorationScorer
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.agents.graph.queue import ExplorationQueue
@@ -36,15 +37,12 @@ class GraphInsertion:
 
     def __init__(self, prior: Prior, graph: StateGraph, planners: GraphPlanners,
                  queue: ExplorationQueue, scorer: ExplorationScorer, neighbour_radius: float,
-                 beta: float, goal_ends_exploration: bool = True,
-                 link_came_from: bool = True, bound_edge_rewards: bool = False) -> None:
+                 beta: float, hooks: Addition = PAPER) -> None:
         self.prior, self.graph, self.planners = prior, graph, planners
         self.queue, self.scorer = queue, scorer
         self.controller = prior.controller
         self.neighbour_radius, self.beta = neighbour_radius, beta
-        self.goal_ends_exploration = goal_ends_exploration
-        self.link_came_from = link_came_from
-        self.bound_edge_rewards = bound_edge_rewards  # addition: see update_edge
+        self.hooks = hooks  # the additions' say in a new node's links and edge rewards
 
     def add_node(self, x: np.ndarray) -> int:
         i = self.graph.add_node(x, bool(self.prior.in_goal(x)))
@@ -54,18 +52,10 @@ class GraphInsertion:
 
     def insert_new_node(self, x_new: np.ndarray, came_from: int,
                         theta_exp_min: float) -> InsertedNode:
-        """Line 21: add x' with optimistic edges to and from every node within the radius.
-
-        Addition (`link_came_from`, §4.6 says only "all nodes in a certain neighborhood"):
-        the node it was reached from is always a neighbour, however far: a controller that
-        drove x -> x' can be asked to drive back, and without that edge a node reached by a
-        long step would have no way out in the graph.
-        """
+        """Line 21: add x' with optimistic edges to and from every node within the radius."""
         g = self.graph
         i = self.add_node(x_new)
-        near = set(g.within(x_new, self.neighbour_radius))
-        if self.link_came_from:
-            near.add(came_from)
+        near = self.hooks.neighbours(set(g.within(x_new, self.neighbour_radius)), came_from)
         near.discard(i)
         js = sorted(near)
         # r̂ of i -> j, also that of j -> i; (i, j) then (j, i) for each j in turn
@@ -86,18 +76,9 @@ class GraphInsertion:
         q.deactivate(near[var <= theta_exp_min])
 
     def update_edge(self, x: int, y: int, reward: float) -> None:
-        """Lines 22/25: the observed reward replaces the optimistic one (a running mean).
-
-        Addition (`bound_edge_rewards`): the observation is capped at r̂(x, y), the local
-        model's reward for the edge's own ends. Line 20 makes an arrival within δ of y
-        arrive at y, so a move that stopped short of y is recorded with less time than the
-        edge takes; the best path then collects such edges, and its recorded return beats
-        its replay (`puddle`, 2700 s: by 1-2 %, README "Why the path stops improving").
-        """
+        """Lines 22/25: the observed reward replaces the optimistic one (a running mean)."""
         g = self.graph
-        if self.bound_edge_rewards:
-            r_hat = -float(self.controller.planned_duration(g.positions[x], g.positions[y]))
-            reward = min(reward, r_hat)
+        reward = self.hooks.edge_reward(x, y, reward)
         e = g.edge_id(x, y)
         if e is None:
             e = g.add_edge(x, y, reward, visited=True)
@@ -117,11 +98,9 @@ class GraphInsertion:
         Reads c(x^S, ·) and V, so C and V must be re-planned after the insertion first.
         """
         g, a = self.graph, self.graph.arrays
-        # addition (goal_ends_exploration): an episode ends at a goal node, so an edge out
-        # of one is never taken
         found, sigma, exit_value = _exploration_edges(
             np.asarray(edges, dtype=np.int64), a.edge_int, a.out_int, a.out_cost, a.goal,
-            -self.planners.C.costs(), -self.planners.V.costs(), self.goal_ends_exploration)
+            -self.planners.C.costs(), -self.planners.V.costs(), self.hooks.ends_at_goal)
         self.queue.insert_exploration_edges(found, a.src[found], g.positions[a.dst[found]],
                                             sigma, exit_value)
 
@@ -140,7 +119,7 @@ class GraphInsertion:
 @njit(cache=True)
 def _exploration_edges(edges, edge_int, out_int, out_cost, goal, c, v, goal_ends):
     """The edges that would shorten the visited path to their end, in order: alive, not
-    visited, (with goal_ends) not out of a goal node, c(a) finite, c(a) + r(e) > c(b) and
+    visited, (with goal_ends, an addition) not out of a goal node, c(a) finite, c(a) + r(e) > c(b) and
     V(b) finite; with σ = c(a) + (r(e) + V(b)) and the exit value r(e) + V(b)."""
     found = np.empty(len(edges), dtype=np.int64)
     sigma = np.empty(len(edges))

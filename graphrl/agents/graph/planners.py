@@ -18,6 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.additions.base import PAPER, Addition
 from graphrl.agents.graph.planning import PrioritizedSweeping
 from graphrl.agents.graph.queue import ExplorationQueue
 
@@ -25,19 +26,14 @@ from graphrl.agents.graph.queue import ExplorationQueue
 class GraphPlanners:
     """V, V^exp and C over one StateGraph, and the replan sequence of line 12."""
 
-    def __init__(self, graph: StateGraph, goal_ends_exploration: bool = True,
-                 bound_exploration_edges: bool = False, eligible_sigma_max: bool = False) -> None:
+    def __init__(self, graph: StateGraph, hooks: Addition = PAPER) -> None:
         self.graph = graph
-        # addition (bound_exploration_edges): see `edge_floor`
-        self.bound_exploration_edges = bound_exploration_edges
-        # addition (eligible_sigma_max): σ_max of θσ only over the items that may be targets
-        self.eligible_sigma_max = eligible_sigma_max
+        self.hooks = hooks  # the additions' say in the exploration-edge targets and V^exp
         arrays = graph.arrays
         self.V = PrioritizedSweeping(arrays)
-        # addition (goal_ends_exploration): an episode ends at a goal node, so V^exp has no
-        # edge out of one. Lazy: line 13 reads it only at x's successors, so it is swept
-        # only as far as they need (README, Speed)
-        self.V_exp = PrioritizedSweeping(arrays, no_goal_out=goal_ends_exploration, lazy=True)
+        # Lazy: line 13 reads V^exp only at x's successors, so it is swept only as far as
+        # they need. With `hooks.ends_at_goal` it has no edge out of a goal node.
+        self.V_exp = PrioritizedSweeping(arrays, no_goal_out=hooks.ends_at_goal, lazy=True)
         self.C = PrioritizedSweeping(arrays, reverse=True, visited_only=True)
         self._path_cache: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0))
         # best_path's last answer and what it depended on: C's g (which only a backup can
@@ -100,36 +96,19 @@ class GraphPlanners:
 
     # line 12 ----------------------------------------------------------------------------
     def replan(self, queue: ExplorationQueue, theta_sigma: float,
-               stale_edges: Callable[[np.ndarray], np.ndarray],
-               rescore: Callable[[], None] | None = None) -> None:
+               stale_edges: Callable[[np.ndarray], np.ndarray]) -> None:
         """[V, V^exp, Q] = replan(G): C, then Q's targets and exits, then V and V^exp.
 
         C goes first because σ of every item in Q reads c(x^S, ·). The θσ targets depend
         only on C, the graph and Q, not on V, so one selection serves both planners.
         """
         self.C.replan()
-        if rescore is not None:
-            rescore()  # addition (rescore_targets): the targets re-scored with today's V
         path_value = self.path_value(slice(None))
-        queue.select_targets(path_value, theta_sigma, stale_edges, self.edge_floor(path_value),
-                             self.eligible_sigma_max)
+        queue.select_targets(path_value, theta_sigma, stale_edges,
+                             self.hooks.exploration_edge_floor(path_value))
         self.set_exits(queue)
         self.V.replan()
         self.V_exp.replan()
-
-    def edge_floor(self, path_value: np.ndarray) -> float:
-        """The σ an exploration edge must beat to be a target: -inf, or with
-        `bound_exploration_edges` the best return found so far, c(x^S, ·) at a goal node.
-
-        σ(e) = c(x^S, x') + r̂(e) + V(x'') of §4.6 is optimistic: r̂ is the shortest possible
-        time and V plans over optimistic edges. An edge whose σ does not beat the return the
-        agent already has cannot lead to a better policy. §4.6's own test (the edge shortens
-        the path to x'') admits such edges wherever the path to x'' is long, e.g. among
-        nodes inside a puddle, where every edge shortens something.
-        """
-        if not self.bound_exploration_edges:
-            return -np.inf
-        return self.best_return(path_value)
 
     def best_return(self, path_value: np.ndarray | None = None) -> float:
         """The best return found so far: c(x^S, ·) at a goal node (-inf before the first)."""

@@ -185,11 +185,9 @@ class ExplorationQueue:
 
     def select_targets(self, path_value: np.ndarray, theta_sigma: float,
                        stale_edges: Callable[[np.ndarray], np.ndarray],
-                       edge_floor: float = -np.inf, eligible_max: bool = False) -> None:
-        """The targets: active items with σ >= σ_max - θσ (exploration edges also > edge_floor).
-
-        With `eligible_max`, σ_max is the best σ among the items that may be targets (an
-        exploration edge at or below the floor does not count), else among all active items.
+                       edge_floor: float = -np.inf) -> None:
+        """The targets: active items with σ >= σ_max - θσ (exploration edges also > edge_floor,
+        which an addition may raise from the paper's -inf); σ_max is over all active items.
 
         σ = c(x^S, parent) + exit reward: the path part follows the visited graph as it
         improves; the exit reward (V̂ or V at insertion) stays as it was scored. An
@@ -202,9 +200,8 @@ class ExplorationQueue:
         while True:
             # σ of the active items and σ_max, then the targets and the parents whose
             # targets changed, each one compiled pass (the same floats as numpy's)
-            best, valid = _sigma_max(self.active, self.parent, self.exit_value, self.kind,
-                                     self.sigma, path_value, n, float(edge_floor),
-                                     eligible_max)
+            best, valid = _sigma_max(self.active, self.parent, self.exit_value, self.sigma,
+                                     path_value, n)
             changed, edge_targets = _apply_targets(self.active, self.kind, self.sigma,
                                                    self.in_targets, self.parent, n,
                                                    best - float(theta_sigma),
@@ -256,12 +253,10 @@ class ExplorationQueue:
 
 
 @njit(cache=True)
-def _sigma_max(active, parent, exit_value, kind, sigma, path_value, n: int,
-               edge_floor: float, eligible_max: bool):
+def _sigma_max(active, parent, exit_value, sigma, path_value, n: int):
     """σ = c(x^S, parent) + exit value of every active item (written to ``sigma``) and
     σ_max, with whether there are targets at all: not if nothing is active, nor if any σ
-    is NaN (numpy's max would be NaN then, and no σ >= NaN). With eligible_max, an
-    exploration edge at or below edge_floor does not count towards σ_max."""
+    is NaN (numpy's max would be NaN then, and no σ >= NaN)."""
     best = -np.inf
     n_active = 0
     has_nan = False
@@ -272,7 +267,7 @@ def _sigma_max(active, parent, exit_value, kind, sigma, path_value, n: int,
             n_active += 1
             if v != v:
                 has_nan = True
-            elif v > best and not (eligible_max and kind[i] == EDGE and v <= edge_floor):
+            elif v > best:
                 best = v
     return best, n_active > 0 and not has_nan
 

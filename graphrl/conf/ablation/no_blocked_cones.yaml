@@ -2,4 +2,5 @@
 # The graph agent without one addition: a move blocked at once does not prune the moves in its cone.
 agent:
   name: graph-no_blocked_cones
-  blocked_cones: false
+  additions:
+    blocked_cones: null

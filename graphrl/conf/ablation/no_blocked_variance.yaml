@@ -2,4 +2,5 @@
 # The graph agent without one addition: a blocked move's target does not lower var_σ around it.
 agent:
   name: graph-no_blocked_variance
-  blocked_variance: false
+  additions:
+    blocked_variance: null

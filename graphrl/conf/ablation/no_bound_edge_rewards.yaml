@@ -2,4 +2,5 @@
 # The graph agent without one addition: an observed edge reward is kept as observed, even above r̂ (a move that stopped within δ of its end node counts as reaching it).
 agent:
   name: graph-no_bound_edge_rewards
-  bound_edge_rewards: false
+  additions:
+    bound_edge_rewards: null

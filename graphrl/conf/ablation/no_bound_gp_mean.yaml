@@ -2,4 +2,5 @@
 # The graph agent without one addition: the GP mean is neither capped at V̂ nor 0 inside the goal.
 agent:
   name: graph-no_bound_gp_mean
-  bound_gp_mean: false
+  additions:
+    bound_gp_mean: null

@@ -2,4 +2,5 @@
 # The graph agent without one addition: no goal state proposed once the goal is within one step.
 agent:
   name: graph-no_goal_bias
-  goal_bias: false
+  additions:
+    goal_bias: null

@@ -2,4 +2,5 @@
 # The graph agent without one addition: V^exp and exploration edges run out of goal nodes too.
 agent:
   name: graph-no_goal_ends_exploration
-  goal_ends_exploration: false
+  additions:
+    goal_ends_exploration: null

@@ -2,4 +2,5 @@
 # The graph agent without one addition: a new node links only to nodes within neighbour_radius.
 agent:
   name: graph-no_link_came_from
-  link_came_from: false
+  additions:
+    link_came_from: null

@@ -2,4 +2,5 @@
 # The graph agent without one addition: one θexp_min for every candidate, on the best path or not (§4.2).
 agent:
   name: graph-no_path_refinement
-  path_refinement: 1.0
+  additions:
+    path_refinement: null

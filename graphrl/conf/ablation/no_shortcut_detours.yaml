@@ -2,4 +2,6 @@
 # The graph agent without one addition: no detour candidates beside path edges that cost more than r̂.
 agent:
   name: graph-no_shortcut_detours
-  shortcut_detours: false
+  additions:
+    shortcuts:
+      detours: false

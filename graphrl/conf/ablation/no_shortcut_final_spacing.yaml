@@ -2,4 +2,6 @@
 # The graph agent without one addition: the shortcuts keep their spacing after the schedules end.
 agent:
   name: graph-no_shortcut_final_spacing
-  shortcut_final_spacing: null
+  additions:
+    shortcuts:
+      final_spacing: null

@@ -3,4 +3,6 @@
 # p_{i+2}, not to the nearest goal state in the box.
 agent:
   name: graph-no_shortcut_goal_chord
-  shortcut_goal_chord: never
+  additions:
+    shortcuts:
+      goal_chord: never

@@ -2,4 +2,6 @@
 # The graph agent without one addition: the triangle's fallback draws all inside it, none on its path sides.
 agent:
   name: graph-no_shortcut_sides
-  shortcut_region: segment_or_triangle
+  additions:
+    shortcuts:
+      region: segment_or_triangle

@@ -2,4 +2,6 @@
 # The graph agent without one addition: shortcut candidates only on the segment from p_{i+1} to its chord.
 agent:
   name: graph-no_shortcut_triangle
-  shortcut_region: segment
+  additions:
+    shortcuts:
+      region: segment

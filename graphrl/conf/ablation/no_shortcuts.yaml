@@ -2,4 +2,5 @@
 # The graph agent without one addition: no chord candidates on the best path (only the paper's random steps).
 agent:
   name: graph-no_shortcuts
-  shortcut_candidates: 0
+  additions:
+    shortcuts: null

@@ -8,10 +8,10 @@ pressed against an obstacle): an attempt is knowledge, so the exploration looks 
 * DeadEndVariance (§4.2): the targets of such moves count as known states, so var_σ of
   candidates there is low (not novel).
 
-Both learn from one event, `blocked(origin, target)`, which the agent reports after a
-transition that left it within δ of where it started.
+Both learn from one event, `blocked(origin, target)`: a move that left the agent within δ
+of where it started.
 
-* Contact cones (`contact_cones`, BlockedCones.stopped): a move stopped part way by contact
+* Contact cones (`contact_angle`, BlockedCones.stopped): a move stopped part way by contact
   rules out, from nodes near where it started, the moves into the same cone that go past
   where it stopped (their projection on its direction longer than its progress), and
   nothing shorter. The obstacle it met lies, locally, beyond a plane at that distance.
@@ -19,10 +19,14 @@ transition that left it within δ of where it started.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from graphrl.agents.common import neighbours
 from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.additions.base import Addition, MoveOutcome
+from graphrl.agents.graph.additions.params import BlockedConeParams
 from graphrl.agents.graph.exploration import local_gp
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.agents.graph.queue import ExplorationQueue
@@ -37,12 +41,13 @@ def _unit(step: np.ndarray) -> np.ndarray:
     return step / max(float(np.linalg.norm(step)), MIN_STEP_LENGTH)
 
 
-class BlockedCones:
+class BlockedCones(Addition):
     def __init__(self, graph: StateGraph, queue: ExplorationQueue, planners: GraphPlanners,
-                 radius: float, angle_deg: float, contact_angle_deg: float = 45.0) -> None:
+                 radius: float, angle_deg: float, contact_angle_deg: float | None = None) -> None:
         self.graph, self.queue, self.planners = graph, queue, planners
         self.radius, self.angle_deg = radius, angle_deg
-        self.contact_angle_deg = contact_angle_deg  # the cone of a move stopped part way
+        # the cone of a move stopped part way (None: such moves teach nothing)
+        self.contact_angle_deg = contact_angle_deg
         dim = graph.dim
         self.blocked_from = np.zeros((0, dim))  # where a move was blocked at once
         self.blocked_dir = np.zeros((0, dim))   # ... and its unit direction
@@ -53,11 +58,33 @@ class BlockedCones:
         self.recorded = 0  # blocked moves seen
         self.pruned = 0    # Q items and untried edges dropped
 
+    @classmethod
+    def build(cls, agent: Any, params: BlockedConeParams) -> Addition:
+        return cls(agent.graph, agent.queue, agent.planners, params.radius, params.angle,
+                   params.contact_angle)
+
+    # hooks: the candidates of §4.1, Q's items and untried edges, a move's outcome
+    def keep_candidates(self, here: np.ndarray, candidates: np.ndarray, keep: np.ndarray,
+                        fallback: bool) -> np.ndarray:
+        # at a node where nothing known leads anywhere (`fallback`) and every candidate is
+        # in a cone, they stay: the agent would otherwise press into the same obstacle
+        free = keep & ~self.in_cone(here, candidates)
+        return free if free.any() or not fallback else keep
+
+    def candidates_queued(self, x: int) -> None:
+        self.prune(x)
+
+    def move_outcome(self, o: MoveOutcome) -> None:
+        if o.blocked:
+            self.blocked(o.origin, o.target)
+        elif o.short and self.contact_angle_deg is not None:
+            self.stopped(o.origin, o.target, o.reached)
+
     def blocked(self, origin: np.ndarray, target: np.ndarray) -> None:
         self._record(origin, _unit(target - origin), 0.0)
 
     def stopped(self, origin: np.ndarray, target: np.ndarray, reached: np.ndarray) -> None:
-        """Addition (contact_cones): the move from origin to target stopped at `reached`."""
+        """Contact cones: the move from origin to target stopped part way, at `reached`."""
         direction = _unit(target - origin)
         self._record(origin, direction, float((reached - origin) @ direction))
 
@@ -69,7 +96,7 @@ class BlockedCones:
 
     def in_cone(self, origin: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Whether moving from `origin` to each target repeats a move seen blocked at once,
-        or goes past where a move into the same cone stopped (contact_cones)."""
+        or goes past where a move into the same cone stopped (contact cones)."""
         blocked = np.zeros(len(targets), dtype=bool)
         if not len(self.blocked_from) or not len(targets):
             return blocked
@@ -127,7 +154,7 @@ class BlockedCones:
             self.pruned += len(dead_ends)
 
 
-class DeadEndVariance:
+class DeadEndVariance(Addition):
     """var_σ given the nearest dead ends (targets of moves blocked at once)."""
 
     def __init__(self, dim: int, beta: float, gp_neighbours: int, gp_noise: float) -> None:
@@ -136,18 +163,27 @@ class DeadEndVariance:
         self._tree = None  # a cKDTree
         self.lowered = 0  # batches whose variance this rule bounded
 
+    @classmethod
+    def build(cls, agent: Any, params: Any) -> Addition:
+        p = agent.p
+        return cls(agent.prior.dim, p.beta, p.gp_neighbours, p.gp_noise)
+
+    def move_outcome(self, o: MoveOutcome) -> None:
+        if o.blocked:
+            self.blocked(o.origin, o.target)
+
     def blocked(self, origin: np.ndarray, target: np.ndarray) -> None:
         del origin  # only the target is a dead end
         self.dead_ends = np.vstack([self.dead_ends, target[None]])
 
-    def __call__(self, points: np.ndarray, in_goal: np.ndarray,
+    def variance(self, points: np.ndarray, in_goal: np.ndarray,
                  var: np.ndarray) -> np.ndarray:
         if not len(self.dead_ends):
             return var
         self.lowered += 1
-        return np.minimum(var, self.variance(points))
+        return np.minimum(var, self.dead_end_variance(points))
 
-    def variance(self, points: np.ndarray) -> np.ndarray:
+    def dead_end_variance(self, points: np.ndarray) -> np.ndarray:
         """GP variance at each point given the nearest dead ends (a variance-only local GP)."""
         if self._tree is None or self._tree.n != len(self.dead_ends):
             self._tree = kd_tree(self.dead_ends)

@@ -8,15 +8,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from typing import Any
+
 from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.additions.base import Addition
 
 
-class GoalVariance:
+class GoalVariance(Addition):
     def __init__(self, graph: StateGraph, beta: float, gp_noise: float) -> None:
         self.graph, self.beta, self.gp_noise = graph, beta, gp_noise
         self.applied = 0  # batches whose variance this rule replaced
 
-    def __call__(self, points: np.ndarray, in_goal: np.ndarray,
+    @classmethod
+    def build(cls, agent: Any, params: Any) -> Addition:
+        return cls(agent.graph, agent.p.beta, agent.p.gp_noise)
+
+    def variance(self, points: np.ndarray, in_goal: np.ndarray,
                  var: np.ndarray) -> np.ndarray:
         if not in_goal.any():
             return var

@@ -42,9 +42,13 @@ on from the start (`always`) or once the schedules end (`final`, `chord_to_goal`
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
+from graphrl.agents.graph.additions.base import Addition
+from graphrl.agents.graph.additions.params import REGIONS, ShortcutParams
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.tasks.base import Prior
 
@@ -57,11 +61,8 @@ GOAL_CHORD_SLACK = 0.01
 # Dykstra's alternating projections onto the goal and the box: the nearest goal state in
 # the box, to well under δ for a half-plane or a box goal
 GOAL_IN_BOX_ITERATIONS = 50
-# agent.shortcut_goal_chord: never, from the first episode, or once the schedules end
-GOAL_CHORDS = ("never", "always", "final")
 
 
-REGIONS = ("segment", "triangle", "segment_or_triangle", "segment_or_triangle_sides")
 
 
 def triangle_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
@@ -95,7 +96,7 @@ def shortcut_points(a: np.ndarray, m: np.ndarray, b: np.ndarray,
     return m + fraction[:, None] * (foot - m)
 
 
-class ShortcutCandidates:
+class ShortcutCandidates(Addition):
     def __init__(self, prior: Prior, rng: np.random.Generator, graph: StateGraph,
                  planners: GraphPlanners, n: int, span: int, new_states: bool = False,
                  region: str = "segment", detours: bool = False,
@@ -114,6 +115,32 @@ class ShortcutCandidates:
         delta = prior.controller.delta
         self.spacing = delta if spacing is None else max(spacing, delta)
         self.proposed = 0   # candidates proposed so far
+        # once the schedules have run their course (the steps and θexp_min at their
+        # finest): from then on `final_spacing` and, with goal_chord "final", the goal chord
+        self.last_episode: int | None = None
+        self.final_spacing: float | None = None
+        self.final_goal_chord = False
+
+    @classmethod
+    def build(cls, agent: Any, params: ShortcutParams) -> Addition:
+        sc = cls(agent.prior, agent.rng, agent.graph, agent.planners, params.candidates,
+                 params.span, params.new_states, params.region, params.detours,
+                 params.spacing, params.goal_chord == "always")
+        sc.last_episode = agent.p.schedule.last_episode
+        sc.final_spacing = params.final_spacing
+        sc.final_goal_chord = params.goal_chord == "final"
+        return sc
+
+    def start_episode(self, episode: int) -> None:
+        if self.last_episode is None or episode < self.last_episode:
+            return
+        if self.final_spacing is not None:
+            self.refine(self.final_spacing)
+        if self.final_goal_chord:
+            self.chord_to_goal()
+
+    def path_candidates(self, x: int) -> np.ndarray:
+        return self.candidates(x)
 
     def chord_to_goal(self) -> None:
         """From now on chords on a straight final leg run to the goal state in the box."""
