@@ -157,7 +157,7 @@ def test_the_controller_delta_is_the_tasks_unless_set(compose_cfg, overrides, de
 
 
 def test_the_tasks_delta_is_not_part_of_the_oracles_cache_key(compose_cfg):
-    from graphrl.app.main import task_spec
+    from graphrl.app.run import task_spec
 
     assert (task_spec(compose_cfg("task.controller_delta=0.002"))
             == task_spec(compose_cfg()))

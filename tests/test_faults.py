@@ -1,4 +1,4 @@
-"""What happens when things go wrong (issue 12): bad sweeps, failing and interrupted jobs,
+"""What happens when things go wrong: bad sweeps, failing and interrupted jobs,
 resumed sweeps, broken files, runs that must not be pooled, the oracle computed once."""
 
 from __future__ import annotations
@@ -19,12 +19,15 @@ import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
 
+from graphrl import oracle as oracle_lib
 from graphrl.analysis.plots import agent_curves
 from graphrl.analysis.results import metrics_table
 from graphrl.analysis.summary import agent_summary, collect_runs, seed_table
 from graphrl.app import main as app_main
 from graphrl.app.cli import Job, app, report_jobs
-from graphrl.app.main import Interrupted, run_completed, run_train
+from graphrl.app.interrupts import Interrupted
+from graphrl.app.main import run_completed, run_train
+from graphrl.app.run import optimal_return
 from graphrl.files import write_table
 
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
@@ -208,7 +211,7 @@ def test_a_run_with_the_renamed_goal_bias_switch_still_loads(once, repeat):
 
     from graphrl.app.upgrade import upgrade_config as _upgrade
 
-    # main at 5dec8b7 wrote `goal_bias_once`; 3267093 made it `goal_bias_repeat`
+    # older runs have the boolean `goal_bias_once`, which `goal_bias_repeat` replaced
     old = OmegaConf.create({"agent": {"kind": "graph", "goal_bias_once": once},
                             "controller": {}, "task": {"kind": "puddle"}, "train": {}})
     new = _upgrade(old)
@@ -411,19 +414,19 @@ def test_non_converged_oracle_marked_in_tables(tmp_path):
 
 def test_oracle_computed_once_under_a_lock(compose_cfg, monkeypatch):
     calls = []
-    real = app_main.oracle_lib.compute
+    real = oracle_lib.compute
 
     def slow_compute(*args, **kwargs):
         calls.append(1)
         time.sleep(0.5)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(app_main.oracle_lib, "compute", slow_compute)
+    monkeypatch.setattr(oracle_lib, "compute", slow_compute)
     cfg = compose_cfg()
     task = app_main.build_run_task(cfg)
     results = []
     threads = [threading.Thread(target=lambda: results.append(
-        app_main.optimal_return(cfg, task))) for _ in range(3)]
+        optimal_return(cfg, task))) for _ in range(3)]
     for t in threads:
         t.start()
     for t in threads:
@@ -435,8 +438,8 @@ def test_sweep_precheck_computes_each_oracle_once(tmp_path, monkeypatch):
     from graphrl.app.cli import precheck
 
     calls = []
-    real = app_main.oracle_lib.compute
-    monkeypatch.setattr(app_main.oracle_lib, "compute",
+    real = oracle_lib.compute
+    monkeypatch.setattr(oracle_lib, "compute",
                         lambda *a, **k: calls.append(1) or real(*a, **k))
     precheck("train", ["-m", "seed=0,1,2", "task.penalty=100,200",
                        f"hydra.sweep.dir={tmp_path / 's'}", *fast(tmp_path)])
@@ -468,10 +471,10 @@ def test_shell_completion_without_a_command_is_one_line(tmp_path, monkeypatch):
 def test_broken_oracle_cache_entry_is_computed_again(compose_cfg, capsys):
     cfg = compose_cfg()
     task = app_main.build_run_task(cfg)
-    good = app_main.optimal_return(cfg, task)
+    good = optimal_return(cfg, task)
     (entry,) = Path(cfg.oracle.cache_dir).glob("*.json")
     entry.write_text('{"optimal_ret')
-    assert app_main.optimal_return(cfg, task)["optimal_return"] == good["optimal_return"]
+    assert optimal_return(cfg, task)["optimal_return"] == good["optimal_return"]
     assert "warning: oracle cache" in capsys.readouterr().err
 
 
@@ -626,7 +629,7 @@ def test_an_interrupt_inside_compiled_code_stays_an_interrupt():
     """Ctrl-C landing inside a numba call surfaces as SystemError caused by the interrupt,
     once or twice wrapped; the run must still stop as interrupted (both seen in CI), and
     other SystemErrors pass."""
-    from graphrl.app.main import interrupt_unwrapped
+    from graphrl.app.interrupts import interrupt_unwrapped
 
     def compiled_call_interrupted():
         try:

@@ -292,7 +292,7 @@ def test_interpolate_linear_exact_and_obstacle_corners():
 def test_obstacle_oracle_is_checked_by_its_two_methods_not_its_grids():
     """With obstacles the whole box's grids need not converge: the reference is verified
     when the two methods agree, and the warning names the methods when they do not."""
-    from graphrl.app.main import oracle_warning
+    from graphrl.app.run import oracle_warning
     from graphrl.oracle import verified
 
     arm = {"task": "arm3", "converged": False, "refinement_difference": 0.0317,
@@ -312,7 +312,8 @@ def test_a_cached_obstacle_oracle_is_read_without_saying_it_is_computed(compose_
     import json
     import logging
 
-    from graphrl.app.main import build_run_task, optimal_return, task_spec
+    from graphrl.app.main import build_run_task
+    from graphrl.app.run import optimal_return, task_spec
     from graphrl.oracle import cache_path
 
     cfg = compose_cfg("task=arm3", f"oracle.cache_dir={tmp_path}")

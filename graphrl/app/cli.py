@@ -185,7 +185,8 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
     from omegaconf import OmegaConf, open_dict, read_write
 
     from graphrl.app.config import plain
-    from graphrl.app.main import optimal_return, run_completed, task_spec
+    from graphrl.app.main import run_completed
+    from graphrl.app.run import optimal_return, task_spec
     from graphrl.params import ConfigError
 
     setup_globals()
@@ -372,7 +373,7 @@ def _help_without_schemas(entry) -> None:
 
 
 def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
-    from graphrl.app.main import interrupts
+    from graphrl.app.interrupts import interrupts
 
     sys.argv = [f"graphrl {name}", *args]
     sweep = _multirun(args)

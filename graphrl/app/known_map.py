@@ -17,21 +17,19 @@ same files and schemas as an agent's run:
 
 from __future__ import annotations
 
-import platform
-import shlex
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from graphrl.analysis.results import COMPLETED, INTERRUPTED, gap_percent_of, metrics_table
 from graphrl.app import config
 from graphrl.app.config import plain
-from graphrl.app.provenance import float_environment
+from graphrl.app.interrupts import Interrupted, interrupt_unwrapped
+from graphrl.app.run import TrainSummary, agent_label, optimal_return, oracle_warning, provenance
 from graphrl.files import write_json, write_table
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import OMPLPlannerParams, label, require_ompl
@@ -65,14 +63,6 @@ def path_table(paths) -> pa.Table:
 
 
 def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParams):
-    from graphrl.app.main import (
-        Interrupted,
-        TrainSummary,
-        interrupt_unwrapped,
-        optimal_return,
-        oracle_warning,
-    )
-
     require_ompl(params.name)
     from graphrl.planners_known_map.ompl_planner import OMPLPlanner
 
@@ -82,9 +72,7 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
     if warning:
         print(warning, file=sys.stderr)
     budget = config.budget(cfg)
-    variant = config.variant_params(cfg).name
-    name = params.name if variant == "none" else f"{params.name}+{variant}"
-    agent_label = label(name)
+    curve = label(agent_label(cfg, params.name))
     # the evaluation generator of a learning run of the same seed (graphrl.training.train)
     _, run_rng = np.random.default_rng(seed).spawn(2)
     _, eval_rng = run_rng.spawn(2)
@@ -111,7 +99,7 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
         results = [rollout(policy, eval_env, task.prior, task.max_episode_time)
                    for _ in range(budget.eval_rollouts)]
         reached = [r.reached_goal for r in results]
-        rows.append({"task": task.name, "agent": agent_label, "seed": seed, "episode": k + 1,
+        rows.append({"task": task.name, "agent": curve, "seed": seed, "episode": k + 1,
                      "training_time": p.planning_time,
                      "eval_return": float(np.mean([r.ret for r in results])),
                      "eval_reached_goal": all(reached),
@@ -121,7 +109,7 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
                      "eval_rollouts": len(results),
                      "eval_goal_fraction": float(np.mean(reached))})
         final = results[0]
-        print(f"{agent_label}: after {p.planning_time:.1f} s of planning ("
+        print(f"{curve}: after {p.planning_time:.1f} s of planning ("
               f"{p.planning_cpu_time:.1f} s CPU): return "
               f"{rows[-1]['eval_return']:.4f} replayed (planner's estimate "
               f"{-p.planner_cost:.4f}), goal {'reached' if all(reached) else 'NOT reached'}",
@@ -135,12 +123,8 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
                                           "refinement_difference")}
     oracle_meta["converged"] = bool(oracle.get("converged", True))
     meta = {
-        "command": shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]]),
-        "overrides": (list(HydraConfig.get().overrides.task)
-                      if HydraConfig.initialized() else []),
-        "python": platform.python_version(), "numpy": np.__version__,
-        "floats": float_environment(),
-        "status": COMPLETED, "seed": seed, "task": task.name, "agent": agent_label,
+        **provenance(),
+        "status": COMPLETED, "seed": seed, "task": task.name, "agent": curve,
         "known_map": True, "config": plain(cfg), "oracle": oracle_meta,
         "final_return": last["eval_return"],
         "gap_percent": float(gap_percent_of(last["eval_return"], oracle["optimal_return"])),

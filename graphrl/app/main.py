@@ -3,16 +3,11 @@
 from __future__ import annotations
 
 import contextlib
-import fcntl
-import logging
-import platform
-import shlex
 import shutil
-import signal
 import sys
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass, fields
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +28,17 @@ from graphrl.analysis.results import (
     run_status,
 )
 from graphrl.app import config
-from graphrl.app.config import CONF_DIR, TrainConfig, plain
+from graphrl.app.config import CONF_DIR, SnapshotConfig, TrainConfig, plain
+from graphrl.app.interrupts import Interrupted, interrupt_unwrapped, interrupts
+from graphrl.app.known_map import run_planner
 from graphrl.app.progress import RunProgress
-from graphrl.app.provenance import float_environment
+from graphrl.app.run import (
+    TrainSummary,
+    agent_label,
+    optimal_return,
+    oracle_warning,
+    provenance,
+)
 from graphrl.app.upgrade import upgrade_config, upgraded_config
 from graphrl.files import RunFileError, read_json, read_parquet, write_json, write_table
 from graphrl.params import ConfigError
@@ -44,7 +47,7 @@ from graphrl.planners_known_map.policy import PATH_TABLE
 from graphrl.planners_known_map.policy import policy_from_tables as planned_policy
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 from graphrl.tasks.registry import Task, build_task
-from graphrl.training import Rollout, rollout, train
+from graphrl.training import Agent, Budget, Rollout, RunResult, rollout, train
 
 # files of a run directory that are not agent tables (every other *.parquet is one)
 RUN_FILES = ("metrics", "best_path")
@@ -56,77 +59,12 @@ def _choice(group: str, default: str) -> str:
     return default
 
 
-def _origin() -> Path:
-    """The directory graphrl was started from (Hydra does not chdir in version_base 1.3)."""
-    return Path(hydra.utils.get_original_cwd()) if HydraConfig.initialized() else Path.cwd()
-
-
 def build_run_task(cfg: DictConfig, label: str | None = None) -> Task:
     params = config.task_params(cfg)
     # outside a Hydra run (tests, `run_train` from a script) the preset's name is unknown:
     # the task's kind, not "puddle" for every task
     return build_task(params, config.controller_params(cfg), config.variant_params(cfg),
                       label or _choice("task", str(getattr(params, "kind", "task"))))
-
-
-# task keys that do not change the optimum (the grids are part of the cache key anyway;
-# the optimum is the world's, not the controller's δ)
-_NOT_IN_SPEC = ("kind", "oracle_grids", "controller_delta")
-
-
-def task_spec(cfg: DictConfig) -> dict:
-    """What the optimum depends on: the task and the hidden-side variant."""
-    task = {k: v for k, v in plain(cfg.task).items() if k not in _NOT_IN_SPEC}
-    return {"task": task, "velocity_noise": config.variant_params(cfg).velocity_noise}
-
-
-def optimal_return(cfg: DictConfig, task: Task) -> dict:
-    """The cached oracle; computed under a file lock, so jobs that start together on a cold
-    cache compute it once (the others wait and read it)."""
-    oracle = config.oracle_config(cfg)
-    cache = Path(oracle.cache_dir)
-    if not cache.is_absolute():
-        cache = _origin() / cache
-    resolutions = tuple(oracle.resolutions or task.oracle_resolutions)
-    spec = task_spec(cfg)
-    cache.mkdir(parents=True, exist_ok=True)
-    entry = oracle_lib.cache_path(task, spec, cache, resolutions)
-    with open(cache / f".{entry.stem}.lock", "a") as f:
-        fcntl.flock(f, fcntl.LOCK_EX)
-        try:
-            if not entry.exists():
-                # the arm's takes minutes: say what is being computed (stdout and the log)
-                logging.getLogger("graphrl.oracle").info(
-                    "oracle: the optimal return of %s by fast marching on %s grids%s, then "
-                    "cached in %s", task.name, "/".join(map(str, resolutions)),
-                    " and path refinement" if task.blocked is not None else "", cache)
-            else:
-                try:
-                    read_json(entry)
-                except RunFileError as err:  # a broken cache entry is computed again
-                    print(f"warning: oracle cache {err}: computing it again", file=sys.stderr)
-                    entry.unlink()
-            return oracle_lib.cached(task, spec, cache, resolutions)
-        finally:
-            fcntl.flock(f, fcntl.LOCK_UN)
-
-
-def oracle_warning(oracle: dict) -> str | None:
-    """One line when the oracle's check failed (the grids' refinement; with obstacles the
-    two methods' agreement): its optimum may be off."""
-    if oracle_lib.verified(oracle):
-        return None
-    if "methods_difference" in oracle:
-        return (f"warning: oracle of task {oracle.get('task', '?')} NOT verified: its two "
-                f"methods differ by {100 * oracle['methods_difference']:.2f} % (check: "
-                f"{100 * oracle_lib.TOLERANCE:g} %); reference {oracle['optimal_return']:.4f} "
-                "may be off")
-    refined = " (the reference is its refined, executed path)" if "refined_return" in oracle \
-        else ""
-    return (f"warning: oracle of task {oracle.get('task', '?')} NOT converged: its two finest "
-            f"grids differ by {100 * oracle['refinement_difference']:.2f} % (check: "
-            f"{100 * oracle_lib.TOLERANCE:g} %); optimum {oracle['optimal_return']:.4f} "
-            f"may be off{refined}; raise oracle.resolutions")
 
 
 # top-level keys of the train config; `+key=...` on anything else is refused
@@ -200,69 +138,22 @@ def run_completed(run_dir: Path, cfg: DictConfig | dict) -> bool:
     return fingerprint(stored, RESUME_IGNORES) == fingerprint(plain(cfg), RESUME_IGNORES)
 
 
-class Interrupted(KeyboardInterrupt):
-    """A run stopped by SIGINT or SIGTERM, after writing what it had."""
-
-    def __init__(self, message: str) -> None:
-        super().__init__(message)
-        self.message = message
-
-
-@contextlib.contextmanager
-def interrupts() -> Iterator[None]:
-    """SIGTERM (and SIGINT, also where a launcher ignores it) raise KeyboardInterrupt, so a
-    run can write what it has before it stops."""
-    def handler(signum, frame):
-        raise KeyboardInterrupt(signal.Signals(signum).name)
-
-    try:
-        old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    except ValueError:  # not the main thread: nothing to install
-        yield
-        return
-    try:
-        yield
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-
-
-@contextlib.contextmanager
-def interrupt_unwrapped() -> Iterator[None]:
-    """An interrupt that lands inside a compiled (numba) call surfaces as a SystemError
-    ("... returned a result with an exception set") caused, perhaps through further
-    SystemErrors, by the KeyboardInterrupt:
-    re-raise the interrupt itself, so the run stops as interrupted, not as failed."""
-    try:
-        yield
-    except SystemError as err:
-        # the interrupt may sit several SystemErrors deep (a dispatcher wrapping numba's
-        # own unpickle callback, which the signal landed in)
-        cause: BaseException | None = err
-        seen = 0
-        while isinstance(cause, SystemError) and seen < 16:
-            cause = cause.__cause__ or cause.__context__
-            seen += 1
-        if isinstance(cause, KeyboardInterrupt):
-            raise KeyboardInterrupt(*cause.args) from None
-        raise
-
-
 @dataclass
-class TrainSummary:
-    run_dir: Path
-    final_return: float
-    optimal_return: float
-    reached_goal: bool
-    n_nodes: int
-    training_time: float
-    episodes: int
-    wall_time: float
-    known_map: bool = False  # a known-map planner's run: budgets and planning time
+class Learning:
+    """A learning run, built from its config before any work is done: what `_train` trains
+    and `_write` writes."""
 
-    @property
-    def gap_percent(self) -> float:
-        return float(gap_percent_of(self.final_return, self.optimal_return))
+    cfg: DictConfig
+    out: Path
+    task: Task
+    seed: int
+    agent: Agent
+    run_rng: np.random.Generator  # the training loop's: exploration and evaluation
+    budget: Budget
+    snapshots: SnapshotConfig
+    label: str
+    optimum: float  # the optimal return, the oracle's
+    oracle_meta: dict  # run.json's account of that optimum
 
 
 def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
@@ -271,18 +162,38 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     out.mkdir(parents=True, exist_ok=True)
     task = build_run_task(cfg)
     check_config(cfg, task)
-    # a stale result of an earlier attempt must never pass for this one's
+    _clear_results(out)
+    params = config.agent_params(cfg)
+    if is_planner(params):  # a known-map planner, not a learner: graphrl/app/known_map.py
+        return run_planner(cfg, out, task, params)
+    run = _build(cfg, out, task, params)
+    result, wall = _train(run)
+    return _write(run, result, wall)
+
+
+def _clear_results(out: Path) -> None:
+    """A stale result of an earlier attempt must never pass for this one's."""
     (out / "run.json").unlink(missing_ok=True)
     (out / "metrics.parquet").unlink(missing_ok=True)
     if (out / "snapshots").is_dir():
         shutil.rmtree(out / "snapshots")
-    params = config.agent_params(cfg)
-    if is_planner(params):  # a known-map planner, not a learner: graphrl/app/known_map.py
-        from graphrl.app.known_map import run_planner
-        return run_planner(cfg, out, task, params)
+
+
+def _build(cfg: DictConfig, out: Path, task: Task, params: Any) -> Learning:
+    """The config's agent, generators, budget and snapshot times, and the optimum the run
+    is measured against."""
     seed = int(cfg.seed)
     agent_rng, run_rng = np.random.default_rng(seed).spawn(2)
     agent = make_agent(params, task.prior, agent_rng)
+    oracle = _optimum(cfg, out, task, seed)
+    return Learning(cfg, out, task, seed, agent, run_rng, config.budget(cfg),
+                    config.snapshot_config(cfg), agent_label(cfg, params.name),
+                    oracle["optimal_return"], _oracle_meta(oracle))
+
+
+def _optimum(cfg: DictConfig, out: Path, task: Task, seed: int) -> dict:
+    """The oracle (`optimal_return`), with a warning when its check failed; an interrupt
+    while it is computed leaves a run.json that says so."""
     try:
         with interrupt_unwrapped():
             oracle = optimal_return(cfg, task)
@@ -294,95 +205,108 @@ def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
     warning = oracle_warning(oracle)
     if warning:
         print(warning, file=sys.stderr)
-    oracle_meta = {k: oracle[k] for k in ("optimal_return", "grid_size", "refinement_difference")}
-    oracle_meta["converged"] = oracle_lib.verified(oracle)
-    oracle_meta["reference"] = oracle_lib.reference_label(oracle)
-    budget = config.budget(cfg)
-    variant = config.variant_params(cfg).name
-    # one curve per agent preset and variant: "graph", "graph+noise", ...
-    label = params.name if variant == "none" else f"{params.name}+{variant}"
-    # a bar in a terminal; plain lines to stdout and train.log otherwise, and in a multirun
-    # (whose workers' bars would overwrite each other)
-    multirun = HydraConfig.initialized() and HydraConfig.get().mode.name == "MULTIRUN"
-    bar = RunProgress(bool(cfg.progress), budget.max_training_time, budget.max_episodes,
-                      f"{task.name}/{label} seed {seed}",
-                      bar=sys.stderr.isatty() and not multirun)
-    wall0 = time.perf_counter()
+    return oracle
+
+
+def _oracle_meta(oracle: dict) -> dict:
+    meta = {k: oracle[k] for k in ("optimal_return", "grid_size", "refinement_difference")}
+    meta["converged"] = oracle_lib.verified(oracle)
+    meta["reference"] = oracle_lib.reference_label(oracle)
+    return meta
+
+
+def _train(run: Learning) -> tuple[RunResult, float]:
+    """Train until the budget is spent: the result and the wall time it took. An interrupt
+    writes what the run has learned so far and raises Interrupted."""
+    bar = _progress(run)
     rows: list[dict] = []  # the evaluations so far, kept if the run is interrupted
 
     def on_eval(row: dict) -> None:
         rows.append(row)
-        bar.update(agent, row)
+        bar.update(run.agent, row)
 
-    def meta(status: str, wall: float) -> dict:
-        last = rows[-1] if rows else {}
-        return {
-            "status": status, "seed": seed, "task": task.name, "agent": label,
-            "command": shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]]),
-            "overrides": (list(HydraConfig.get().overrides.task)
-                          if HydraConfig.initialized() else []),
-            "config": plain(cfg), "oracle": oracle_meta,
-            "final_return": last.get("eval_return"),
-            "gap_percent": (float(gap_percent_of(last["eval_return"], oracle["optimal_return"]))
-                            if last else None),
-            "reached_goal": last.get("eval_reached_goal"), "n_nodes": last.get("n_nodes"),
-            "training_time": agent.training_time, "episodes": agent.episode,
-            "wall_time": wall, "python": platform.python_version(), "numpy": np.__version__,
-            "floats": float_environment(),  # what else decides the floats (provenance.py)
-        }
-
+    wall0 = time.perf_counter()
     try:
-        snaps = config.snapshot_config(cfg)
-
-        def save_snapshot(name: str, path: Rollout) -> None:
-            if name == "first_goal" and not snaps.first_goal:
-                return  # only when asked for
-            for key, table in agent.tables().items():
-                write_table(table, out / "snapshots" / name / f"{key}.parquet")
-            write_table(path.table(), out / "snapshots" / name / "best_path.parquet")
-            write_json({"training_time": agent.training_time, "episode": agent.episode,
-                        "return": path.ret, "reached_goal": path.reached_goal},
-                       out / "snapshots" / name / "snapshot.json")
-
         with interrupt_unwrapped():
-            result = train(task, agent, budget, seed, run_rng, oracle["optimal_return"],
-                           label, on_eval=on_eval, on_episode=lambda: bar.update(agent),
-                           snapshot_times=list(snaps.times), on_snapshot=save_snapshot)
+            result = train(run.task, run.agent, run.budget, run.seed, run.run_rng, run.optimum,
+                           run.label, on_eval=on_eval, on_episode=lambda: bar.update(run.agent),
+                           snapshot_times=list(run.snapshots.times),
+                           on_snapshot=partial(_write_snapshot, run))
     except KeyboardInterrupt:
         bar.close()
-        wall = time.perf_counter() - wall0
-        # what the run learned so far: its evaluations, and the agent's tables if they can
-        # be read mid-episode; run.json last, saying where it stopped
-        if rows:
-            write_table(metrics_table(rows), out / "metrics.parquet")
-        with contextlib.suppress(Exception):
-            for stem, table in agent.tables().items():
-                if stem not in RUN_FILES:
-                    write_table(table, out / f"{stem}.parquet")
-        write_json(meta(INTERRUPTED, wall), out / "run.json")
-        raise Interrupted(
-            f"interrupted: {out}: stopped at training time {agent.training_time:.1f} s of "
-            f"{budget.max_training_time:g} s; {len(rows)} evaluations written "
-            "(metrics.parquet; run.json status: interrupted)") from None
+        raise _write_interrupted(run, rows, time.perf_counter() - wall0) from None
     finally:
-        bar.close(agent)
-    wall = time.perf_counter() - wall0
+        bar.close(run.agent)
+    return result, time.perf_counter() - wall0
 
-    tables = agent.tables()  # keyed by file stem: graph_nodes, ps_model, td_weights, ...
+
+def _progress(run: Learning) -> RunProgress:
+    """A bar in a terminal; plain lines to stdout and train.log otherwise, and in a multirun
+    (whose workers' bars would overwrite each other)."""
+    return RunProgress(bool(run.cfg.progress), run.budget.max_training_time,
+                       run.budget.max_episodes, f"{run.task.name}/{run.label} seed {run.seed}",
+                       bar=sys.stderr.isatty() and not _multirun())
+
+
+def _write_snapshot(run: Learning, name: str, path: Rollout) -> None:
+    """The agent's tables and its greedy path at a snapshot, in snapshots/NAME/."""
+    if name == "first_goal" and not run.snapshots.first_goal:
+        return  # only when asked for
+    where = run.out / "snapshots" / name
+    for key, table in run.agent.tables().items():
+        write_table(table, where / f"{key}.parquet")
+    write_table(path.table(), where / "best_path.parquet")
+    write_json({"training_time": run.agent.training_time, "episode": run.agent.episode,
+                "return": path.ret, "reached_goal": path.reached_goal},
+               where / "snapshot.json")
+
+
+def _write_interrupted(run: Learning, rows: list[dict], wall: float) -> Interrupted:
+    """What the run learned before it was interrupted: its evaluations, and the agent's
+    tables if they can be read mid-episode; run.json last, saying where it stopped."""
+    if rows:
+        write_table(metrics_table(rows), run.out / "metrics.parquet")
+    with contextlib.suppress(Exception):
+        for stem, table in run.agent.tables().items():
+            if stem not in RUN_FILES:
+                write_table(table, run.out / f"{stem}.parquet")
+    write_json(_meta(run, INTERRUPTED, rows, wall), run.out / "run.json")
+    return Interrupted(
+        f"interrupted: {run.out}: stopped at training time {run.agent.training_time:.1f} s "
+        f"of {run.budget.max_training_time:g} s; {len(rows)} evaluations written "
+        "(metrics.parquet; run.json status: interrupted)")
+
+
+def _write(run: Learning, result: RunResult, wall: float) -> TrainSummary:
+    """The finished run's tables: metrics, the agent's and the best path; run.json, the
+    completion marker, last (each file atomically)."""
+    tables = run.agent.tables()  # keyed by file stem: graph_nodes, ps_model, td_weights, ...
     clash = set(tables) & set(RUN_FILES)
     if clash:
         raise ValueError(f"agent tables {sorted(clash)} would overwrite run files")
-    write_table(metrics_table(result.rows), out / "metrics.parquet")
+    write_table(metrics_table(result.rows), run.out / "metrics.parquet")
     for stem, table in tables.items():
-        write_table(table, out / f"{stem}.parquet")
-    write_table(result.final.table(), out / "best_path.parquet")
+        write_table(table, run.out / f"{stem}.parquet")
+    write_table(result.final.table(), run.out / "best_path.parquet")
+    write_json(_meta(run, COMPLETED, result.rows, wall), run.out / "run.json")
     last = result.rows[-1]
-    summary = TrainSummary(out, last["eval_return"], oracle["optimal_return"],
-                           last["eval_reached_goal"], last["n_nodes"], agent.training_time,
-                           agent.episode, wall)
-    # the completion marker: written last, atomically
-    write_json(meta(COMPLETED, wall), out / "run.json")
-    return summary
+    return TrainSummary(run.out, last["eval_return"], run.optimum, last["eval_reached_goal"],
+                        last["n_nodes"], run.agent.training_time, run.agent.episode, wall)
+
+
+def _meta(run: Learning, status: str, rows: list[dict], wall: float) -> dict:
+    """run.json: the run's status, config, optimum and last evaluation, and its provenance."""
+    last = rows[-1] if rows else {}
+    return {
+        "status": status, "seed": run.seed, "task": run.task.name, "agent": run.label,
+        "config": plain(run.cfg), "oracle": run.oracle_meta,
+        "final_return": last.get("eval_return"),
+        "gap_percent": (float(gap_percent_of(last["eval_return"], run.optimum))
+                        if last else None),
+        "reached_goal": last.get("eval_reached_goal"), "n_nodes": last.get("n_nodes"),
+        "training_time": run.agent.training_time, "episodes": run.agent.episode,
+        "wall_time": wall, **provenance(),
+    }
 
 
 def run_oracle(cfg: DictConfig, output_dir: str | Path) -> dict:
