@@ -59,7 +59,7 @@ OPTIMISE_FIRST_WAYPOINTS = 16
 OPTIMISE_ROUNDS = 2
 # bumped when the oracle of tasks with obstacles changes what it computes: their cached
 # results are then recomputed (tasks without obstacles keep their cache keys)
-OBSTACLE_METHODS = 3  # 3: on one BLAS thread (2026-12-21)
+OBSTACLE_METHODS = 3  # 3: on one BLAS thread
 # a Richardson extrapolation counts when the observed order of convergence is in this range
 RICHARDSON_ORDERS = (0.5, 3.0)
 
