@@ -1,116 +1,184 @@
-"""Where the graph agent's training time goes (issue 15): every step of a real run, by kind.
+"""Where a graph-agent run's training time goes: every training step, by what line 13 chose
+and what came of it.
 
-Runs `graphrl train` with the given overrides and records each executed step: what line 13
-chose (a graph edge, a random exploration node, a shortcut candidate, an exploration edge),
-how long it took, whether it made a new node, and whether it ended in a costly region.
-Prints one table per phase of the run (the first and the second half of the episodes after
-the first goal) and writes it to RUN_DIR/exploration_time.parquet.
+Runs one graph-agent training run (from `graphrl train` overrides, or from a finished run's
+stored config with --from-run: the same seed, so the same run step for step, up to --until
+if given) and records each step of training (evaluation rollouts are not training). Each
+step is put under
 
-Analysis only: the costly-region column reads the hidden cost rate, as the oracle does;
-the agent never sees it.
+  kind      what line 13 chose: `edge` (a real edge to a known node), `exploration node`
+            (a target x̃ of Q, §4.3), `exploration edge` (an untried edge of Q, §4.6) or
+            `fallback` (no option at all: the last-resort step);
+  outcome   what came of it: `new` (a node was added, line 21), `arrived` (at the chosen
+            node), `blocked` (it ended within δ of where it started) or `known` (it ended
+            within δ of another known node, line 20);
+  phase     the episodes before the first that reached the goal, then the first and the
+            second half of those after it.
 
-    python benchmarks/exploration_time.py task=puddle_maze seed=8 hydra.run.dir=outputs/et8
+Columns: steps, training time (s), its share of all training time (%), the mean step (s),
+the cost above the steps' duration (what they paid in costly regions) and the share of the
+steps that ended in a costly region (%). That last column reads the hidden cost rate, as
+the oracle does (analysis only: the agent never sees it); everything else is the run's own.
+
+    python benchmarks/exploration_time.py task=puddle_maze seed=8
+    python benchmarks/exploration_time.py --from-run outputs/experiments/fig5/graph_arm_s0 \\
+        --until 1150 --out steps.parquet
 """
+
+from __future__ import annotations
+
+import argparse
+import contextlib
 import sys
+import tempfile
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pyarrow as pa
 
-from graphrl.agents.graph.additions.shortcuts import ShortcutCandidates
-from graphrl.agents.graph.agent import GraphAgent
-from graphrl.agents.graph.queue import NODE
-from graphrl.app.cli import app
-
-SCHEMA = pa.schema([("phase", pa.string()), ("kind", pa.string()), ("steps", pa.int64()),
-                    ("time", pa.float64()), ("excess_cost", pa.float64()),
-                    ("new_nodes", pa.int64()), ("costly_share", pa.float64())])
-KINDS = ("graph edge", "exploration node", "shortcut node", "exploration edge")
-steps: list[tuple] = []
-shortcut_targets: set[tuple] = set()
-first_goal: list[int] = []
-plain_candidates = ShortcutCandidates.candidates
-plain_incorporate = GraphAgent.incorporate
-plain_episode = GraphAgent.train_episode
+KINDS = ("edge", "exploration node", "exploration edge", "fallback")
+OUTCOMES = ("new", "arrived", "blocked", "known")
+PHASES = ("before the first goal", "first half after it", "second half after it")
 
 
-def candidates(self, x):
-    pts = plain_candidates(self, x)
-    shortcut_targets.update(map(tuple, pts))
-    return pts
+@dataclass(frozen=True)
+class Step:
+    episode: int
+    kind: str
+    outcome: str
+    duration: float
+    cost: float  # minus the step's reward
+    end: np.ndarray
+    in_goal: bool
 
 
-def incorporate(self, x, action, tr):
-    nodes = self.graph.n_nodes
-    if action.item is None:
-        kind = 0
-    elif self.queue.kind[action.item] == NODE:
-        kind = 2 if tuple(action.target) in shortcut_targets else 1
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0].replace("\n", " "),
+        epilog=__doc__.split("\n\n", 1)[1], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("overrides", nargs="*",
+                    help="`graphrl train` overrides (with --from-run: key=value only)")
+    ap.add_argument("--from-run", type=Path, default=None, metavar="RUN_DIR",
+                    help="re-run this finished run's config (the overrides go on top)")
+    ap.add_argument("--until", type=float, default=None, metavar="T",
+                    help="stop at training time T (s): train.max_training_time=T")
+    ap.add_argument("--out", type=Path, default=None, metavar="FILE.parquet",
+                    help="also write the table here")
+    ap.add_argument("--run-dir", type=Path, default=None,
+                    help="keep the run's files here (default: a temporary directory)")
+    return ap
+
+
+def run_config(args: argparse.Namespace):
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from graphrl.app.config import CONF_DIR
+    from graphrl.app.main import load_run
+
+    if args.from_run is not None:
+        cfg, _ = load_run(args.from_run)
+        cfg = OmegaConf.merge(cfg, OmegaConf.from_dotlist(list(args.overrides)))
     else:
-        kind = 3
-    y = plain_incorporate(self, x, action, tr)
-    steps.append((self.episode, kind, tr.duration, -tr.reward, self.graph.n_nodes > nodes,
-                  *tr.state))
-    return y
+        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+            cfg = compose(config_name="train", overrides=list(args.overrides))
+    cfg.progress = False
+    if args.until is not None:
+        cfg.train.max_training_time = args.until
+    if cfg.agent.kind != "graph":
+        raise SystemExit(f"exploration_time.py: the graph agent's runs only (agent.kind is "
+                         f"{cfg.agent.kind!r})")
+    return cfg
 
 
-def train_episode(self, env, max_episode_time, time_left):
-    stats = plain_episode(self, env, max_episode_time, time_left)
-    if stats.reached_goal and not first_goal:
-        first_goal.append(self.episode)
-    return stats
+@contextlib.contextmanager
+def recorded_steps() -> Iterator[list[Step]]:
+    """Every training step of the graph agents made inside, as it is incorporated (lines
+    16-26; evaluation rollouts do not incorporate)."""
+    from graphrl.agents.graph.agent import GraphAgent
+
+    steps: list[Step] = []
+    plain = GraphAgent.incorporate
+
+    def incorporate(self, x, action, tr):
+        n_before = self.graph.n_nodes
+        start = self.graph.positions[x].copy()
+        x_next = plain(self, x, action, tr)
+        if action.item is not None:
+            kind = "exploration node" if action.node is None else "exploration edge"
+        else:
+            kind = "fallback" if action.node is None else "edge"
+        if self.graph.n_nodes > n_before:
+            outcome = "new"
+        elif self.prior.distance(start, tr.state) <= self.controller.delta:
+            outcome = "blocked"
+        elif action.node is not None and x_next == action.node:
+            outcome = "arrived"
+        else:
+            outcome = "known"
+        steps.append(Step(self.episode, kind, outcome, float(tr.duration), -float(tr.reward),
+                          np.array(tr.state, dtype=float), bool(self.prior.in_goal(tr.state))))
+        return x_next
+
+    GraphAgent.incorporate = incorporate
+    try:
+        yield steps
+    finally:
+        GraphAgent.incorporate = plain
 
 
-def report() -> None:
-    import pyarrow.parquet as pq
+def step_table(steps: list[Step], cost_rate):
+    """One row per phase, kind and outcome."""
+    import pandas as pd
 
-    from graphrl.app.main import build_run_task, load_run
+    df = pd.DataFrame({"episode": [s.episode for s in steps], "kind": [s.kind for s in steps],
+                       "outcome": [s.outcome for s in steps],
+                       "duration": [s.duration for s in steps],
+                       "cost": [s.cost for s in steps]})
+    ends = np.array([s.end for s in steps])
+    df["costly"] = np.asarray(cost_rate(ends), dtype=float) > 1.0
+    goal = [s.episode for s in steps if s.in_goal]
+    first, last = (goal[0] if goal else df.episode.max() + 1), df.episode.max()
+    df["phase"] = np.where(df.episode < first, PHASES[0],
+                           np.where(df.episode < (first + last) / 2, PHASES[1], PHASES[2]))
+    total = df.duration.sum()
+    table = (df.groupby(["phase", "kind", "outcome"])
+             .agg(steps=("duration", "size"), time_s=("duration", "sum"),
+                  cost=("cost", "sum"), costly=("costly", "mean"))
+             .reset_index())
+    table["share_pct"] = 100 * table.time_s / total if total > 0 else 0.0
+    table["mean_step_s"] = table.time_s / table.steps
+    table["cost_above_time"] = table.pop("cost") - table.time_s
+    table["costly_end_pct"] = 100 * table.pop("costly")
+    order = {name: i for i, name in enumerate(PHASES + KINDS + OUTCOMES)}
+    return table.sort_values(["phase", "kind", "outcome"], key=lambda c: c.map(order),
+                             ignore_index=True)
 
-    run = Path(out_dir[0])
+
+def main(argv: list[str] | None = None) -> None:
+    args = parser().parse_args(argv)
+    cfg = run_config(args)
+
+    from graphrl.app.main import build_run_task, run_train
+
+    with contextlib.ExitStack() as stack:
+        run_dir = args.run_dir or Path(stack.enter_context(tempfile.TemporaryDirectory()))
+        with recorded_steps() as steps:
+            summary = run_train(cfg, run_dir)
     if not steps:
-        return
-    cfg, meta = load_run(run, unfinished_ok=True)
-    task = build_run_task(cfg, label=meta["task"])
-    s = np.array(steps, dtype=float)
-    costly = np.asarray(task.cost_rate(s[:, 5:]), dtype=float) > 1.0
-    g = first_goal[0] if first_goal else int(s[-1, 0]) + 1
-    last = int(s[-1, 0])
-    phases = [("before the first goal", s[:, 0] < g),
-              ("first half after it", (s[:, 0] >= g) & (s[:, 0] < (g + last) / 2)),
-              ("second half after it", s[:, 0] >= (g + last) / 2)]
-    rows = []
-    lines = ["| phase | step kind | steps | training time (s) | cost above time | "
-             "new nodes | steps ending in a costly region |", "|---|---|---|---|---|---|---|"]
-    for phase, m in phases:
-        for k, name in enumerate(KINDS):
-            sel = m & (s[:, 1] == k)
-            if not sel.any():
-                continue
-            row = {"phase": phase, "kind": name, "steps": int(sel.sum()),
-                   "time": float(s[sel, 2].sum()),
-                   "excess_cost": float((s[sel, 3] - s[sel, 2]).sum()),
-                   "new_nodes": int(s[sel, 4].sum()),
-                   "costly_share": float(costly[sel].mean())}
-            rows.append(row)
-            lines.append(f"| {phase} | {name} | {row['steps']} | {row['time']:.1f} | "
-                         f"{row['excess_cost']:.1f} | {row['new_nodes']} | "
-                         f"{100 * row['costly_share']:.0f} % |")
-    print("\n".join(lines))
-    table = pa.Table.from_pylist(rows, schema=SCHEMA)
-    tmp = run / "exploration_time.parquet.tmp"
-    pq.write_table(table, tmp)
-    tmp.replace(run / "exploration_time.parquet")
-    print(f"wrote {run / 'exploration_time.parquet'}")
+        raise SystemExit("exploration_time.py: the run made no training step")
+    table = step_table(steps, build_run_task(cfg).cost_rate)
+    print(f"{summary.episodes} episodes, {len(steps)} steps, {summary.training_time:.1f} s "
+          f"of training, {summary.n_nodes} nodes, final return {summary.final_return:.4f}")
+    for phase, rows in table.groupby("phase", sort=False):
+        print(f"\n## {phase}\n")
+        print(rows.drop(columns="phase").to_string(index=False, float_format="{:.2f}".format))
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        table.to_parquet(args.out, index=False)
+        print(f"\nwrote {args.out}")
 
 
-out_dir = [a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("hydra.run.dir=")]
-if not out_dir:
-    sys.exit("exploration_time.py: give hydra.run.dir=DIR (the table is written there)")
-ShortcutCandidates.candidates = candidates
-GraphAgent.incorporate = incorporate
-GraphAgent.train_episode = train_episode
-sys.argv = ["graphrl", "train", "progress=false", *sys.argv[1:]]
-try:
-    app()
-finally:  # app() ends by sys.exit; the table is written before the interpreter shuts down
-    report()
+if __name__ == "__main__":
+    main(sys.argv[1:])
