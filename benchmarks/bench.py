@@ -1,13 +1,18 @@
 """`make bench`: where the time goes, measured (never asserted in a test).
 
-    python benchmarks/bench.py [--sweep] [--repeat N] [--max-nodes N]
+    python benchmarks/bench.py [--only PART] [--sweep] [--repeat N] [--max-nodes N]
+                               [--training-time T] [--tasks puddle,arm3] [--override K=V]
+                               [--out DIR]
 
-Parts, each written to benchmarks/results/<part>.parquet and printed as a table:
+Parts, each written to benchmarks/results/<part>.parquet (--out: elsewhere) and printed as
+a table:
 
 * runs     whole-process wall time and peak memory of `graphrl train task=puddle` (the
            default run; the first of the repeats also pays any one-off compilation, so
-           it is reported on its own) and `graphrl train task=arm3`; with --sweep also
-           the Fig. 3(a) sweep (`graphrl train -m experiment=fig3a`).
+           it is reported on its own) and `graphrl train task=arm3` (--tasks: the first
+           task is repeated, the others run once); with --sweep also the Fig. 3(a) sweep
+           (`graphrl train -m experiment=fig3a`). Each task's oracle is computed (or read
+           from its cache) first, so it is not part of the time.
 * phases   per-step time of the graph agent's phases on the default puddle run: sampling
            (§4.1), scoring (§4.2), queue (§4.3), planning (§4.4, line 12 and the replan of
            line 23), selection (§4.5), world (the environment executing the controller),
@@ -16,10 +21,12 @@ Parts, each written to benchmarks/results/<part>.parquet and printed as a table:
            the agent grows it (a new node next to an existing one unless one is nearer than
            a minimum spacing, joined both ways to its neighbours, a visited edge re-costed
            each step, and V^exp's one target moving to the newest node), up to --max-nodes
-           nodes, beside
-           a full recompute by scipy's Dijkstra on the same graph; the fitted exponents.
+           nodes, beside a full recompute by scipy's Dijkstra on the same graph; the
+           fitted exponents.
 
-A figure of the scaling part goes to benchmarks/results/scaling.png.
+A figure of the scaling part goes to benchmarks/results/scaling.png. --training-time sets
+the training time of every run (default 900 s, the default run's), and every --override
+goes to every run (e.g. `--override oracle.resolutions=[101,201]`, coarser oracle grids).
 """
 
 from __future__ import annotations
@@ -97,25 +104,27 @@ def timed_process(args: list[str]) -> tuple[float, float]:
     return wall, peak
 
 
-def bench_runs(repeat: int, sweep: bool) -> pd.DataFrame:
+def bench_runs(repeat: int, sweep: bool, tasks: list[str], training_time: float,
+               overrides: list[str]) -> pd.DataFrame:
     rows = []
+    budget = [f"train.max_training_time={training_time:g}", *overrides]
     with tempfile.TemporaryDirectory() as tmp:
         # every run reads the cached oracle: the optimum is not what is measured here
-        for task in ("puddle", "arm3"):
-            subprocess.run([GRAPHRL, "oracle", f"task={task}",
-                            f"hydra.run.dir={tmp}/oracle_{task}"], cwd=ROOT, check=True,
-                           capture_output=True)
-        for i in range(repeat):
-            wall, mem = timed_process(["train", "task=puddle", "progress=false",
-                                       f"hydra.run.dir={tmp}/puddle_{i}"])
-            rows.append({"run": "puddle (default, 900 s)", "repeat": i, "wall_s": wall,
-                         "peak_mb": mem})
-        wall, mem = timed_process(["train", "task=arm3", "progress=false",
-                                   f"hydra.run.dir={tmp}/arm"])
-        rows.append({"run": "arm3 (default, 900 s)", "repeat": 0, "wall_s": wall,
-                     "peak_mb": mem})
+        for task in tasks:
+            done = subprocess.run([GRAPHRL, "oracle", f"task={task}", *overrides,
+                                   f"hydra.run.dir={tmp}/oracle_{task}"], cwd=ROOT,
+                                  capture_output=True, text=True)
+            if done.returncode:
+                raise SystemExit(f"error: graphrl oracle task={task} exited "
+                                 f"{done.returncode}:\n{done.stderr}")
+        for k, task in enumerate(tasks):
+            for i in range(repeat if k == 0 else 1):
+                wall, mem = timed_process(["train", f"task={task}", "progress=false", *budget,
+                                           f"hydra.run.dir={tmp}/{task}_{i}"])
+                rows.append({"run": f"{task}, {training_time:g} s", "repeat": i,
+                             "wall_s": wall, "peak_mb": mem})
         if sweep:
-            wall, mem = timed_process(["train", "-m", "experiment=fig3a",
+            wall, mem = timed_process(["train", "-m", "experiment=fig3a", *overrides,
                                        f"hydra.sweep.dir={tmp}/fig3a"])
             rows.append({"run": "Fig. 3(a) sweep (70 runs)", "repeat": 0, "wall_s": wall,
                          "peak_mb": mem})
@@ -123,18 +132,19 @@ def bench_runs(repeat: int, sweep: bool) -> pd.DataFrame:
 
 
 # phases --------------------------------------------------------------------------------------
-def bench_phases() -> pd.DataFrame:
+def bench_phases(training_time: float, overrides: list[str]) -> pd.DataFrame:
     from hydra import compose, initialize_config_dir
 
     from graphrl.agents import make_agent
-    from graphrl.app.config import CONF_DIR, agent_params
+    from graphrl.app.config import CONF_DIR, agent_params, budget
     from graphrl.app.main import build_run_task
-    from graphrl.training import Budget, train
+    from graphrl.training import train
 
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        cfg = compose(config_name="train", overrides=["progress=false"])
+        cfg = compose(config_name="train", overrides=[
+            "progress=false", f"train.max_training_time={training_time:g}", *overrides])
     task = build_run_task(cfg)
-    agent_rng, run_rng = np.random.default_rng(0).spawn(2)
+    agent_rng, run_rng = np.random.default_rng(int(cfg.seed)).spawn(2)
     agent = make_agent(agent_params(cfg), task.prior, agent_rng)
     spent: dict[str, float] = defaultdict(float)
 
@@ -180,7 +190,8 @@ def bench_phases() -> pd.DataFrame:
 
     object.__setattr__(task, "environment", environment)
     t0 = time.perf_counter()
-    train(task, agent, Budget(900.0, 100000, 5, 1, None), 0, run_rng, -1.0, "graph")
+    # the optimum only labels the metrics rows: none is computed
+    train(task, agent, budget(cfg), int(cfg.seed), run_rng, -1.0, "graph")
     total = time.perf_counter() - t0
     # incorporate's own replan (line 23) is planning, not incorporation
     incorporation = spent.pop("incorporation (+ planning)") - spent["planning, line 23"]
@@ -321,28 +332,46 @@ def scaling_figure(df: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
-def write(df: pd.DataFrame, name: str) -> None:
+def write(df: pd.DataFrame, out: Path, name: str) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    tmp = RESULTS / f".{name}.parquet.tmp"
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / f".{name}.parquet.tmp"
     pq.write_table(pa.Table.from_pandas(df, preserve_index=False), tmp)
-    os.replace(tmp, RESULTS / f"{name}.parquet")
+    os.replace(tmp, out / f"{name}.parquet")
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3, help="default puddle runs (default 3)")
-    ap.add_argument("--sweep", action="store_true", help="also time the Fig. 3(a) sweep")
-    ap.add_argument("--max-nodes", type=int, default=20000, help="scaling: largest graph")
-    ap.add_argument("--only", choices=("runs", "phases", "scaling"), default=None)
-    args = ap.parse_args()
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+                                 epilog=__doc__.split("\n\n", 1)[1],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--only", choices=("runs", "phases", "scaling"), default=None,
+                    help="one part only (default: all three)")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs: runs of the first task (default 3)")
+    ap.add_argument("--sweep", action="store_true", help="runs: also time the Fig. 3(a) sweep")
+    ap.add_argument("--tasks", default="puddle,arm3",
+                    help="runs: the tasks, comma-separated (default puddle,arm3)")
+    ap.add_argument("--training-time", type=float, default=900.0, metavar="T",
+                    help="runs and phases: seconds of training per run (default 900)")
+    ap.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
+                    help="runs and phases: a `graphrl train` override for every run "
+                         "(repeatable)")
+    ap.add_argument("--max-nodes", type=int, default=20000,
+                    help="scaling: the largest graph (default 20000)")
+    ap.add_argument("--out", type=Path, default=RESULTS,
+                    help="where the tables and the figure go (default benchmarks/results)")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parser().parse_args(argv)
     pd.set_option("display.width", 120)
     if args.only in (None, "scaling"):
         df = bench_scaling(args.max_nodes)
-        write(df, "scaling")
-        scaling_figure(df, RESULTS / "scaling.png")
+        write(df, args.out, "scaling")
+        scaling_figure(df, args.out / "scaling.png")
         print("\n## scaling (mean over the last steps before each size)\n")
         print(df.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
         cols = ("replan_ms", "replan_exp_ms", "step_ms", "dijkstra_ms")
@@ -350,21 +379,22 @@ def main() -> None:
         print("\nexponents (time ~ nodes^k): " + ", ".join(f"{c} {k:.2f}"
                                                          for c, k in fits.items()))
     if args.only in (None, "phases"):
-        df = bench_phases()
-        write(df, "phases")
+        df = bench_phases(args.training_time, args.override)
+        write(df, args.out, "phases")
         print(f"\n## phases of the default puddle run ({df.attrs['steps']} steps, "
               f"{df.attrs['nodes']} nodes)\n")
         print(df.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     if args.only in (None, "runs"):
-        df = bench_runs(args.repeat, args.sweep)
-        write(df, "runs")
-        print("\n## whole runs (the first puddle run also pays one-off compilation)\n")
+        df = bench_runs(args.repeat, args.sweep, args.tasks.split(","), args.training_time,
+                        args.override)
+        write(df, args.out, "runs")
+        print("\n## whole runs (the first also pays any one-off compilation)\n")
         print(df.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
-        puddle = df[df.run.str.startswith("puddle")].wall_s
-        if len(puddle) > 1:
-            print(f"\npuddle: first {puddle.iloc[0]:.2f} s, median of the rest "
-                  f"{puddle.iloc[1:].median():.2f} s")
+        first = df[df.run == df.run.iloc[0]].wall_s
+        if len(first) > 1:
+            print(f"\n{df.run.iloc[0]}: first {first.iloc[0]:.2f} s, median of the rest "
+                  f"{first.iloc[1:].median():.2f} s")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
