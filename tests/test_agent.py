@@ -19,7 +19,7 @@ from graphrl.agents.graph import sampling
 from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
 from graphrl.agents.graph.additions.goal_bias import GOAL_DOORSTEP_MARGIN, GoalBias
 from graphrl.agents.graph.additions.goal_nodes import GoalVariance
-from graphrl.agents.graph.additions.rescore import TargetRescoring
+from graphrl.agents.graph.additions.params import AdditionsParams
 from graphrl.agents.graph.additions.shortcuts import (
     ShortcutCandidates,
     shortcut_points,
@@ -33,6 +33,14 @@ from graphrl.app.config import agent_params
 from graphrl.tasks.base import EnvironmentInterface, HiddenEnvironment
 from graphrl.tasks.puddle import Puddle
 from graphrl.tasks.registry import Task
+
+
+def cones(agent):
+    return agent.additions.get("blocked_cones")
+
+
+def shortcuts(agent):
+    return agent.additions.get("shortcuts")
 
 
 def new_agent(compose_cfg, task, seed=0):
@@ -92,8 +100,8 @@ def reference_costs(agent, planner, visited_only, forward, from_goal=True):
 
 
 def check_planners(agent):
-    # V^exp leaves goal nodes only when `goal_ends_exploration` is off
-    exp_from_goal = not agent.p.goal_ends_exploration
+    # V^exp leaves goal nodes only without the addition `goal_ends_exploration`
+    exp_from_goal = agent.p.additions.goal_ends_exploration is None
     for planner, visited_only, forward, from_goal in (
             (agent.planners.V, False, False, True),
             (agent.planners.V_exp, False, False, exp_from_goal),
@@ -212,21 +220,6 @@ def test_policy_steps_into_the_goal_from_a_goal_node_just_outside(puddle_task):
     assert prior.in_goal(env.execute(prior.controller, target).state)
 
 
-def test_rescore_targets_option_runs_and_changes_the_search(compose_cfg, puddle_task):
-    graphs = []
-    for flag in ("false", "true"):
-        cfg = compose_cfg(f"agent.rescore_targets={flag}")
-        agent = make_agent(agent_params(cfg), puddle_task.prior,
-                           np.random.default_rng(0))
-        env = puddle_task.environment(np.random.default_rng(0))
-        for _ in range(3):
-            agent.train_episode(env, puddle_task.max_episode_time, 1e9)
-        agent.replan()
-        check_planners(agent)
-        graphs.append(agent.graph.positions.copy())
-    assert graphs[0].shape != graphs[1].shape or not np.array_equal(graphs[0], graphs[1])
-
-
 def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
     """Pressed against a hidden wall, the agent records the blocked direction: candidates
     and untried edges from nearby nodes into that cone are dropped, others are kept."""
@@ -243,14 +236,14 @@ def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
     tr = env.execute(prior.controller, g.positions[b])
     assert np.linalg.norm(tr.state - g.positions[a]) <= prior.controller.delta  # stopped dead
     here = agent.incorporate(a, Action(g.positions[b].copy(), node=b), tr)
-    assert here == a and len(agent.cones.blocked_from) == 1
-    np.testing.assert_allclose(agent.cones.blocked_dir[0], [1.0, 0.0])
+    assert here == a and len(cones(agent).blocked_from) == 1
+    np.testing.assert_allclose(cones(agent).blocked_dir[0], [1.0, 0.0])
     # a neighbour of a (within dead_end_radius) gets an untried edge into the wall, one
     # along it; pruning drops the first only
     n = agent.insert_new_node(np.array([0.8, 0.52]), came_from=a).node
     into = agent.insert_new_node(np.array([0.95, 0.53]), came_from=n).node
     assert g.edge_id(n, into) is not None and g.edge_id(n, c) is not None
-    agent.cones.prune(n)
+    cones(agent).prune(n)
     assert g.edge_id(n, into) is None and g.edge_id(n, c) is not None
     agent.replan()
     check_planners(agent)
@@ -258,16 +251,18 @@ def test_a_move_blocked_at_once_rules_out_its_cone(compose_cfg, puddle_task):
     for _ in range(20):
         step = agent.sample_new_node(n) - g.positions[n]
         cos = step[:, 0] / np.linalg.norm(step, axis=1)
-        assert np.all(cos <= np.cos(np.radians(agent.p.dead_end_angle)) + 1e-12)
+        assert np.all(cos <= np.cos(np.radians(agent.p.additions.blocked_cones.angle)) + 1e-12)
 @pytest.mark.parametrize("on", [False, True])
 def test_a_move_stopped_part_way_blocks_only_the_moves_past_where_it_stopped(
         compose_cfg, puddle_task, on):
-    """agent.contact_cones: a move from (0.7, 0.5) towards (0.9, 0.5) stops at the hidden
-    wall (x = 0.8). With the switch on, the moves from there into its cone that go past
-    0.1 along it are ruled out, the shorter ones and the other directions are not; off,
-    the stop teaches the cones nothing (only moves blocked at once do)."""
+    """Contact cones (agent.additions.blocked_cones.contact_angle): a move from (0.7, 0.5)
+    towards (0.9, 0.5) stops at the hidden wall (x = 0.8). With them, the moves from there
+    into its cone that go past 0.1 along it are ruled out, the shorter ones and the other
+    directions are not; without, the stop teaches the cones nothing (only moves blocked at
+    once do)."""
     prior = puddle_task.prior
-    params = dataclasses.replace(agent_params(compose_cfg()), contact_cones=on)
+    angle = "45.0" if on else "null"
+    params = agent_params(compose_cfg(f"agent.additions.blocked_cones.contact_angle={angle}"))
     agent = GraphAgent(prior, params, np.random.default_rng(0))
     world = HiddenWallWorld(start=np.array([0.7, 0.5]), rng=np.random.default_rng(0))
     env = EnvironmentInterface(world)
@@ -282,27 +277,20 @@ def test_a_move_stopped_part_way_blocks_only_the_moves_past_where_it_stopped(
     here = g.positions[a]
     targets = here + np.array([[0.05, 0.0], [0.15, 0.0], [0.15, 0.05], [0.0, 0.1],
                                [-0.15, 0.0]])
-    ruled_out = agent.cones.in_cone(here, targets)
+    ruled_out = cones(agent).in_cone(here, targets)
     if not on:
-        assert len(agent.cones.blocked_from) == 0 and not ruled_out.any()
+        assert len(cones(agent).blocked_from) == 0 and not ruled_out.any()
         return
-    assert len(agent.cones.blocked_from) == 1
-    np.testing.assert_allclose(agent.cones.blocked_reach, [0.1], atol=1e-9)
+    assert len(cones(agent).blocked_from) == 1
+    np.testing.assert_allclose(cones(agent).blocked_reach, [0.1], atol=1e-9)
     assert ruled_out.tolist() == [False, True, True, False, False]
-    agent.cones.contact_angle_deg = 15.0  # (0.15, 0.05) is 18.4° off the stopped move
-    assert agent.cones.in_cone(here, targets).tolist() == [False, True, False, False, False]
-    agent.cones.contact_angle_deg = 45.0
+    cones(agent).contact_angle_deg = 15.0  # (0.15, 0.05) is 18.4° off the stopped move
+    assert cones(agent).in_cone(here, targets).tolist() == [False, True, False, False, False]
+    cones(agent).contact_angle_deg = 45.0
     # a move blocked at once beside it still rules out its whole cone, however short
-    agent.cones.blocked(here, here + np.array([0.0, -0.1]))
-    assert agent.cones.in_cone(here, here + np.array([[0.0, -0.02], [0.05, 0.0]])).tolist() \
+    cones(agent).blocked(here, here + np.array([0.0, -0.1]))
+    assert cones(agent).in_cone(here, here + np.array([[0.0, -0.02], [0.05, 0.0]])).tolist() \
         == [True, False]
-
-
-def test_contact_cones_need_the_blocked_cones(compose_cfg):
-    from graphrl.app.main import check_config
-    from graphrl.tasks.base import ConfigError
-    with pytest.raises(ConfigError, match="agent.contact_cones=True is out of range"):
-        check_config(compose_cfg("agent.contact_cones=true", "agent.blocked_cones=false"))
 
 
 def test_a_move_blocked_before_the_first_edge_prunes_only_the_candidates_in_its_cone(
@@ -312,12 +300,12 @@ def test_a_move_blocked_before_the_first_edge_prunes_only_the_candidates_in_its_
     edge arrays and crash: seen on the arm from a start in the gap)."""
     agent = new_agent(compose_cfg, puddle_task)
     start = agent.graph.positions[0].copy()
-    assert agent.graph.n_edges == 0 and agent.cones is not None
-    agent.cones.blocked(start, start + np.array([0.1, 0.0]))
+    assert agent.graph.n_edges == 0 and cones(agent) is not None
+    cones(agent).blocked(start, start + np.array([0.1, 0.0]))
     ahead, aside = start + np.array([0.05, 0.0]), start + np.array([0.0, 0.05])
     ids = agent.queue.insert_exploration_node(0, np.array([ahead, aside]), np.ones(2),
                                               np.zeros(2))
-    agent.cones.prune(0)
+    cones(agent).prune(0)
     assert agent.queue.active[ids].tolist() == [False, True]
 
 
@@ -328,36 +316,21 @@ def test_a_node_boxed_in_by_blocked_cones_still_has_a_fallback_move(compose_cfg,
     agent = new_agent(compose_cfg, puddle_task)
     start = agent.graph.positions[0].copy()
     for a in np.radians(np.arange(0, 360, 45)):
-        agent.cones.blocked(start, start + 0.1 * np.array([np.cos(a), np.sin(a)]))
+        cones(agent).blocked(start, start + 0.1 * np.array([np.cos(a), np.sin(a)]))
     assert len(agent.sample_new_node(0)) == 0
     steps = agent.sample_new_node(0, fallback=True)
     assert len(steps) > 0
     assert np.all(sampling.admissible(puddle_task.prior, start, steps))
 
 
-@pytest.mark.parametrize("repeat", ["every_step", "once", "until_missed", "until_repeated"])
-def test_goal_bias_repeats_its_proposal_as_its_setting_says(puddle_task, repeat):
+def test_goal_bias_proposes_the_nearest_goal_state_within_one_step(puddle_task):
     prior = puddle_task.prior
-    bias = GoalBias(prior, repeat)
+    bias = GoalBias(prior)
     here = np.array([0.9, 0.9])  # the goal (x + y >= 1.9) within one step
-    first = bias.candidates(here, 0.2, node=3)
+    first = bias.candidates(here, 0.2)
     assert first is not None and bool(prior.in_goal(first[0]))
-    again = bias.candidates(here, 0.2, node=3)
-    assert (again is None) == (repeat == "once")
-    # a move from node 3 to the goal state that stopped short of it
-    bias.missed(3, first[0], here)
-    after = bias.candidates(here, 0.2, node=3)
-    assert (after is None) == (repeat in ("once", "until_missed"))
-    if repeat == "until_repeated":
-        # not again from the state that move started from; from another state near the
-        # node (a move starts up to δ from it) it proposes again
-        start = here + 0.5 * prior.controller.delta
-        bias = GoalBias(prior, repeat)
-        assert bias.candidates(here, 0.2, node=3, start=start) is not None
-        bias.missed(3, first[0], here, start)
-        assert bias.candidates(here, 0.2, node=3, start=start) is None
-        assert bias.candidates(here, 0.2, node=3, start=here) is not None
-    assert bias.candidates(here, 0.2, node=4) is not None  # other nodes still propose
+    np.testing.assert_array_equal(bias.candidates(here, 0.2), first)  # at every step
+    assert bias.candidates(np.array([0.2, 0.2]), 0.2) is None  # out of reach
 
 
 def test_goal_bias_proposes_what_a_fresh_query_gives(puddle_task):
@@ -431,17 +404,18 @@ def test_the_greedy_policy_from_the_graph_is_the_one_from_its_tables(compose_cfg
 
 
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
-    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=false", "agent.shortcut_detours=false",
-                          "agent.shortcut_region=segment",
+    agent = trained_agent(compose_cfg, puddle_task, "agent.additions.shortcuts.candidates=2",
+                          "agent.additions.shortcuts.new_states=false",
+                          "agent.additions.shortcuts.detours=false",
+                          "agent.additions.shortcuts.region=segment",
                           episodes=10)
     path, pos = agent.planners.best_path(), agent.graph.positions
     found = 0
     for i, x in enumerate(path[:-2]):
-        pts = agent.shortcuts.candidates(int(x))
+        pts = shortcuts(agent).candidates(int(x))
         assert len(pts) <= 2
         # the chord's end: p_{i+2}, or on a straight final leg the goal state (goal_chord)
-        a, m, b = pos[path[i]], pos[path[i + 1]], agent.shortcuts._chord_end(path, i)
+        a, m, b = pos[path[i]], pos[path[i + 1]], shortcuts(agent)._chord_end(path, i)
         # on the segment from p_{i+1} to its foot on the chord p_i -> b
         foot = shortcut_points(a, m, b, np.ones(1))[0]
         for p in pts:
@@ -451,7 +425,7 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
     assert found  # a path after 10 episodes is not straight everywhere
     check_planners(agent)
     off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
-    assert len(agent.shortcuts.candidates(int(off_path[0]))) == 0
+    assert len(shortcuts(agent).candidates(int(off_path[0]))) == 0
 
 
 def test_triangle_points_are_uniform_in_the_triangle_and_shorten_the_path():
@@ -524,9 +498,10 @@ def test_detours_lie_beside_only_the_path_edges_that_cost_more_than_planned(pudd
 
 
 def test_goal_chords_run_to_the_goal_state_in_the_box_on_a_straight_final_leg(puddle_task):
-    """agent.shortcut_goal_chord: where the rest of the path is a straight leg to the goal,
-    the chord ends at the nearest goal state in the box (here the corner of the goal line
-    x + y = 1.9 and the wall x = 1), not at the node two ahead."""
+    """Shortcut goal chords (agent.additions.shortcuts.goal_chord): where the rest of the
+    path is a straight leg to the goal, the chord ends at the nearest goal state in the box
+    (here the corner of the goal line x + y = 1.9 and the wall x = 1), not at the node two
+    ahead."""
     prior = puddle_task.prior
     g = StateGraph(2)
     # seed 8's kind of final leg: nearly straight, its goal node left of the corner
@@ -564,15 +539,16 @@ def test_goal_chords_run_to_the_goal_state_in_the_box_on_a_straight_final_leg(pu
                                     "segment_or_triangle_sides"])
 def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task,
                                                                     region):
-    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=true", "agent.shortcut_detours=false",
-                          f"agent.shortcut_region={region}",
+    agent = trained_agent(compose_cfg, puddle_task, "agent.additions.shortcuts.candidates=2",
+                          "agent.additions.shortcuts.new_states=true",
+                          "agent.additions.shortcuts.detours=false",
+                          f"agent.additions.shortcuts.region={region}",
                           episodes=10)
-    spacing = agent.shortcuts.spacing
+    spacing = shortcuts(agent).spacing
     pos, path, found = agent.graph.positions, agent.planners.best_path(), 0
     for i, x in enumerate(path[:-2]):
-        pts = agent.shortcuts.candidates(int(x))
-        a, m, b = pos[path[i]], pos[path[i + 1]], agent.shortcuts._chord_end(path, i)
+        pts = shortcuts(agent).candidates(int(x))
+        a, m, b = pos[path[i]], pos[path[i + 1]], shortcuts(agent)._chord_end(path, i)
         for p in pts:
             assert (np.linalg.norm(p - a) + np.linalg.norm(b - p)
                     <= np.linalg.norm(m - a) + np.linalg.norm(b - m) + 1e-12)
@@ -586,59 +562,60 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
 @pytest.mark.parametrize("final", ["${controller.delta}", "0.02", "null"])
 def test_shortcuts_refine_to_their_final_spacing_once_the_schedules_end(
         compose_cfg, puddle_task, final):
-    """agent.shortcut_final_spacing takes over from the first episode at which every
-    schedule is at its end (never below δ; null: shortcut_spacing throughout)."""
+    """agent.additions.shortcuts.final_spacing takes over from the first episode at which
+    every schedule is at its end (never below δ; null: the spacing throughout)."""
     ends = [f"agent.schedule.{s}.episodes=3" for s in
             ("theta_exp_min", "n_candidates", "t_min", "t_max")]
     delta = puddle_task.prior.controller.delta
     expect = {"${controller.delta}": delta, "0.02": 0.02, "null": 0.01}[final]
     for episodes, spacing in ((3, 0.01), (4, expect)):
         agent = trained_agent(compose_cfg, puddle_task, *ends,
-                              f"agent.shortcut_final_spacing={final}", episodes=episodes)
+                              f"agent.additions.shortcuts.final_spacing={final}", episodes=episodes)
         assert agent.p.schedule.last_episode == 3
-        assert agent.shortcuts.spacing == spacing
+        assert shortcuts(agent).spacing == spacing
 
 
 @pytest.mark.parametrize("when", ["never", "always", "final"])
 def test_goal_chords_start_when_the_switch_says(compose_cfg, puddle_task, when):
-    """agent.shortcut_goal_chord: never, from the first episode, or from the first episode
-    at which every schedule is at its end (as shortcut_final_spacing)."""
+    """agent.additions.shortcuts.goal_chord: never, from the first episode, or from the
+    first episode at which every schedule is at its end (as final_spacing)."""
     ends = [f"agent.schedule.{s}.episodes=3" for s in
             ("theta_exp_min", "n_candidates", "t_min", "t_max")]
     for episodes in (3, 4):
         agent = trained_agent(compose_cfg, puddle_task, *ends,
-                              f"agent.shortcut_goal_chord={when}", episodes=episodes)
+                              f"agent.additions.shortcuts.goal_chord={when}", episodes=episodes)
         on = when == "always" or (when == "final" and episodes > 3)
-        assert agent.shortcuts.goal_chord is on
+        assert shortcuts(agent).goal_chord is on
 
 
-def test_a_goal_chord_switch_that_is_not_one_of_its_values_is_refused(compose_cfg):
-    """The switch was a boolean until 2026-12-21: `true` is now refused in one line (a
-    stored run's boolean is upgraded: true is `always`, false `never`)."""
-    from omegaconf import OmegaConf
-
+def test_a_goal_chord_that_is_not_one_of_its_values_is_refused(compose_cfg):
+    """`true` is refused in one line; a stored run's boolean switch is upgraded: true is
+    `always`, false `never`."""
     from graphrl.app.upgrade import upgraded_config
     from graphrl.params import ConfigError
 
-    with pytest.raises(ConfigError, match="shortcut_goal_chord.*never, always, final"):
-        agent_params(compose_cfg("agent.shortcut_goal_chord=true"))
+    with pytest.raises(ConfigError, match="shortcuts.goal_chord.*never, always, final"):
+        agent_params(compose_cfg("agent.additions.shortcuts.goal_chord=true"))
     for old, new in ((True, "always"), (False, "never")):
-        stored = OmegaConf.to_container(compose_cfg())
-        stored["agent"]["shortcut_goal_chord"] = old
-        assert upgraded_config(stored)["agent"]["shortcut_goal_chord"] == new
+        stored = {"agent": {"kind": "graph", "shortcut_candidates": 1,
+                            "shortcut_goal_chord": old},
+                  "controller": {}, "train": {}, "task": {}}
+        got = upgraded_config(stored)["agent"]["additions"]["shortcuts"]["goal_chord"]
+        assert got == new
 
 
 def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):
-    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=true", "agent.shortcut_detours=false",
-                          "agent.shortcut_region=segment",
+    agent = trained_agent(compose_cfg, puddle_task, "agent.additions.shortcuts.candidates=2",
+                          "agent.additions.shortcuts.new_states=true",
+                          "agent.additions.shortcuts.detours=false",
+                          "agent.additions.shortcuts.region=segment",
                           episodes=3)
-    # agent.shortcut_spacing (graph.yaml: 0.01), above the puddle worlds' δ = 0.005
-    spacing = agent.shortcuts.spacing
+    # the shortcuts' spacing (0.01), above the puddle worlds' δ = 0.005
+    spacing = shortcuts(agent).spacing
     assert spacing == 0.01 > puddle_task.prior.controller.delta
     path, found = agent.planners.best_path(), 0
     for x in path[:-1]:
-        pts = agent.shortcuts.candidates(int(x))
+        pts = shortcuts(agent).candidates(int(x))
         assert len(pts) <= 2
         if len(pts):
             nearest, _ = agent.graph.k_nearest(pts, 1)
@@ -646,12 +623,13 @@ def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg,
         found += len(pts)
     assert found
     # off, the same draws as before the switch: one fraction per candidate
-    plain = trained_agent(compose_cfg, puddle_task, "agent.shortcut_candidates=2",
-                          "agent.shortcut_new_states=false", "agent.shortcut_detours=false",
-                          "agent.shortcut_region=segment",
+    plain = trained_agent(compose_cfg, puddle_task, "agent.additions.shortcuts.candidates=2",
+                          "agent.additions.shortcuts.new_states=false",
+                          "agent.additions.shortcuts.detours=false",
+                          "agent.additions.shortcuts.region=segment",
                           episodes=10)
     before = plain.rng.bit_generator.state
-    plain.shortcuts.candidates(int(plain.planners.best_path()[0]))
+    shortcuts(plain).candidates(int(plain.planners.best_path()[0]))
     after = np.random.default_rng()
     after.bit_generator.state = before
     after.uniform(size=2)
@@ -675,26 +653,9 @@ def test_an_exploration_edge_below_the_edge_floor_is_no_target():
     assert q.in_targets[:3].tolist() == [True, True, False]
 
 
-def test_an_edge_below_the_floor_sets_sigma_max_only_without_eligible_max():
-    from graphrl.agents.graph.queue import ExplorationQueue
-
-    q = ExplorationQueue(2)
-    path_value = np.array([-1.0])
-    # σ: node -1.3, edge -1.1; the best return so far is -1.1, so the edge is no target
-    q.insert_exploration_node(0, np.zeros((1, 2)), np.zeros(1), np.array([-0.3]))
-    q.insert_exploration_edge(0, 0, np.ones(2), 0.0, -0.1)
-    stale = lambda ids: np.zeros(0, dtype=np.int64)  # noqa: E731
-    # θσ = 0.1: with σ_max = -1.1 (the edge) the node lies outside the window
-    q.select_targets(path_value, 0.1, stale, edge_floor=-1.1)
-    assert q.in_targets[:2].tolist() == [False, False]
-    # eligible_max: σ_max = -1.3, the node's own
-    q.select_targets(path_value, 0.1, stale, edge_floor=-1.1, eligible_max=True)
-    assert q.in_targets[:2].tolist() == [True, False]
-
-
 @pytest.mark.parametrize("bound", [True, False])
 def test_bound_edge_rewards_caps_a_snapped_arrival(compose_cfg, puddle_task, bound):
-    cfg = compose_cfg(f"agent.bound_edge_rewards={str(bound).lower()}")
+    cfg = compose_cfg(*(() if bound else ("agent.additions.bound_edge_rewards=null",)))
     agent = make_agent(agent_params(cfg), puddle_task.prior, np.random.default_rng(0))
     g = agent.graph
     a = agent.insert_new_node(np.array([0.7, 0.5]), came_from=0).node
@@ -710,50 +671,38 @@ def test_bound_edge_rewards_caps_a_snapped_arrival(compose_cfg, puddle_task, bou
 
 
 def test_line_8_exempts_the_shortcut_candidates(compose_cfg, puddle_task):
-    agent = trained_agent(compose_cfg, puddle_task, "agent.shortcut_region=segment_or_triangle",
-                          episodes=3)
+    agent = trained_agent(compose_cfg, puddle_task,
+                          "agent.additions.shortcuts.region=segment_or_triangle", episodes=3)
     x = int(agent.planners.best_path()[0])
     theta = agent.theta_exp_min(x)
     var = np.array([theta / 2, theta * 2, theta / 2, theta * 2])  # 2 random, 2 shortcuts
-    cand = np.array([[0.5, 0.5], [0.6, 0.6], [0.5, 0.5], [0.6, 0.6]])
-    assert agent.density_test(cand, var, 2, x).tolist() == [False, True, True, True]
+    assert agent.density_test(var, 2, x).tolist() == [False, True, True, True]
 
 
-@pytest.mark.parametrize("on", [True, False])
-def test_new_states_only_rejects_random_candidates_within_delta_of_a_node(compose_cfg,
-                                                                          puddle_task, on):
-    cfg = compose_cfg(f"agent.new_states_only={str(on).lower()}")
-    agent = make_agent(agent_params(cfg), puddle_task.prior, np.random.default_rng(0))
-    a = agent.insert_new_node(np.array([0.7, 0.5]), came_from=0).node
-    delta = agent.controller.delta
-    # random candidates: 0.9 δ from node a, 1.1 δ from it; then a shortcut 0.5 δ from it
-    cand = np.array([[0.7 + 0.9 * delta, 0.5], [0.7, 0.5 + 1.1 * delta], [0.7, 0.5 + delta / 2]])
-    var = np.ones(3)  # every one passes the variance test
-    assert agent.density_test(cand, var, 2, a).tolist() == [not on, True, True]
-
-
-@pytest.mark.parametrize("factor", [1.0, 0.1])
+@pytest.mark.parametrize("factor", [None, 0.1])
 def test_path_refinement_lowers_theta_exp_min_on_the_best_path_only(compose_cfg, puddle_task,
                                                                      factor):
-    agent = trained_agent(compose_cfg, puddle_task, f"agent.path_refinement={factor}",
-                          episodes=15)
+    override = ("agent.additions.path_refinement=null" if factor is None
+                else f"agent.additions.path_refinement.factor={factor}")
+    agent = trained_agent(compose_cfg, puddle_task, override, episodes=15)
     path = agent.planners.best_path()
     assert len(path) > 2  # a goal was found
     theta = agent._sched(agent.p.schedule.theta_exp_min)
     off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
     assert len(off_path)
     assert agent.theta_exp_min(int(off_path[0])) == theta
-    assert agent.theta_exp_min(int(path[1])) == pytest.approx(theta * factor)
+    assert agent.theta_exp_min(int(path[1])) == pytest.approx(theta * (factor or 1.0))
 
 
 @pytest.mark.parametrize("bound", [True, False])
 def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
     agent = trained_agent(compose_cfg, puddle_task,
-                          f"agent.bound_exploration_edges={str(bound).lower()}", episodes=15)
+                          *(() if bound else ("agent.additions.bound_exploration_edges=null",)),
+                          episodes=15)
     goals = np.flatnonzero(agent.graph.in_goal)
     best = agent.planners.path_value(goals).max()
     assert np.isfinite(best)
-    floor = agent.planners.edge_floor(agent.planners.path_value(slice(None)))
+    floor = agent.additions.exploration_edge_floor(agent.planners.path_value(slice(None)))
     assert floor == (best if bound else -np.inf)
     q = agent.queue
     ids = np.flatnonzero(q.in_targets[: q.n] & q.active[: q.n])
@@ -771,38 +720,36 @@ def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
 
 
 @pytest.mark.parametrize("override, needle", [
-    ("agent.shortcut_candidates=-1", "agent.shortcut_candidates=-1"),
+    ("agent.additions.shortcuts.candidates=0", "agent.additions.shortcuts.candidates=0"),
+    ("agent.additions.shortcuts.region=circle", "agent.additions.shortcuts.region='circle'"),
+    ("agent.additions.blocked_cones.angle=90", "agent.additions.blocked_cones.angle=90.0"),
+    ("agent.additions.path_refinement.factor=1", "agent.additions.path_refinement.factor=1.0"),
 ])
-def test_shortcut_config_errors_name_the_key(compose_cfg, override, needle):
+def test_addition_config_errors_name_the_key(compose_cfg, override, needle):
     from graphrl.app.main import check_config
     from graphrl.tasks.base import ConfigError
     with pytest.raises(ConfigError, match=needle):
         check_config(compose_cfg(override))
 
 
-# every switch that adds something to Algorithm 1, in the position that turns it off
-ADDITIONS_OFF = dict(goal_bias=False, shortcut_candidates=0, blocked_cones=False,
-                     blocked_variance=False, blocked_short=False, contact_cones=False,
-                     goal_variance=False,
-                     rescore_targets=False,
-                     goal_ends_exploration=False, link_came_from=False,
-                     bound_gp_mean=False, shortcut_new_states=False,
-                     bound_exploration_edges=False, shortcut_final_spacing=None)
-# the components behind those switches, and the methods through which each one acts
+# the components of the additions, and the methods through which each one acts
 ADDITION_METHODS = [(GoalBias, "candidates"), (ShortcutCandidates, "candidates"),
                     (ShortcutCandidates, "refine"),
                     (BlockedCones, "blocked"), (BlockedCones, "in_cone"),
                     (BlockedCones, "prune"), (BlockedCones, "stopped"),
                     (DeadEndVariance, "blocked"),
-                    (DeadEndVariance, "__call__"), (GoalVariance, "__call__"),
-                    (TargetRescoring, "rescore")]
+                    (DeadEndVariance, "variance"), (GoalVariance, "variance")]
 
 
-def switched_agent(compose_cfg, task, seed=0, **switches):
-    cfg = compose_cfg()
-    params = dataclasses.replace(agent_params(cfg),
-                                 **switches)
-    return GraphAgent(task.prior, params, np.random.default_rng(seed))
+def switched_agent(compose_cfg, task, seed=0, **without):
+    """The default graph agent, without the additions named (`name=None`)."""
+    params = agent_params(compose_cfg())
+    additions = dataclasses.replace(params.additions, **without)
+    return GraphAgent(task.prior, dataclasses.replace(params, additions=additions),
+                      np.random.default_rng(seed))
+
+
+NONE = {name: None for name in AdditionsParams.__dataclass_fields__}
 
 
 def wall_task(puddle_task):
@@ -829,40 +776,39 @@ def test_with_every_addition_off_only_algorithm_1_runs(compose_cfg, puddle_task,
     for cls, method in ADDITION_METHODS:
         monkeypatch.setattr(cls, method, forbidden)
     task = puddle_task if world == "puddle" else wall_task(puddle_task)
-    agent = switched_agent(compose_cfg, task, **ADDITIONS_OFF)
-    assert (agent.goal_bias, agent.shortcuts, agent.cones, agent.dead_ends,
-            agent.goal_variance, agent.rescoring) == (None,) * 6
-    assert agent.scorer.variance_rules == ()
+    agent = switched_agent(compose_cfg, task, **NONE)
+    assert agent.additions.parts == {} and not agent.additions.ends_at_goal
     train(agent, task)
     assert agent.graph.n_nodes > 20
     check_planners(agent)  # V^exp now runs through goal nodes like V
 
 
 def test_additions_run_when_switched_on(compose_cfg, puddle_task):
-    agent = train(switched_agent(compose_cfg, puddle_task, rescore_targets=True), puddle_task)
-    assert agent.goal_bias.proposed and agent.shortcuts.proposed
-    assert agent.goal_variance.applied and agent.rescoring.rescored
+    agent = train(switched_agent(compose_cfg, puddle_task), puddle_task)
+    get = agent.additions.get
+    assert get("goal_bias").proposed and shortcuts(agent).proposed
+    assert get("goal_variance").applied
     check_planners(agent)
     # moves blocked at once need an obstacle that stops the controller dead
     wall = wall_task(puddle_task)
     agent = train(switched_agent(compose_cfg, wall), wall)
-    assert agent.cones.recorded and agent.cones.pruned and agent.dead_ends.lowered
-    assert len(agent.dead_ends.dead_ends) == agent.cones.recorded
+    dead_ends = agent.additions.get("blocked_variance")
+    assert cones(agent).recorded and cones(agent).pruned and dead_ends.lowered
+    assert len(dead_ends.dead_ends) == cones(agent).recorded
     check_planners(agent)
 
 
 def test_graph_paper_is_algorithm_1_with_every_addition_off(compose_cfg, puddle_task,
                                                             monkeypatch):
     params = agent_params(compose_cfg("agent=graph_paper"))
-    assert {k: getattr(params, k) for k in ADDITIONS_OFF} == ADDITIONS_OFF
+    assert params.additions == AdditionsParams()  # none composed
     assert 0.0 < params.epsilon < 1.0  # line 13: stochastic, ε-greedy
     for cls, method in ADDITION_METHODS:
         monkeypatch.setattr(cls, method, lambda *a, **k: pytest.fail("an addition ran"))
     agent = GraphAgent(puddle_task.prior, params, np.random.default_rng(0))
-    assert (agent.goal_bias, agent.shortcuts, agent.cones, agent.dead_ends,
-            agent.goal_variance, agent.rescoring) == (None,) * 6
-    assert agent.scorer.variance_rules == () and not agent.scorer.bound_mean
-    assert not agent.insertion.link_came_from
+    assert agent.additions.parts == {}
+    # the paper's units hold no addition of their own
+    assert agent.scorer.hooks is agent.insertion.hooks is agent.planners.hooks
     train(agent, puddle_task)
     assert agent.graph.n_nodes > 20
     check_planners(agent)
@@ -870,7 +816,8 @@ def test_graph_paper_is_algorithm_1_with_every_addition_off(compose_cfg, puddle_
 
 @pytest.mark.parametrize("link", [True, False])
 def test_link_came_from_switch(compose_cfg, puddle_task, link):
-    agent = switched_agent(compose_cfg, puddle_task, link_came_from=link)
+    agent = switched_agent(compose_cfg, puddle_task,
+                           **({} if link else {"link_came_from": None}))
     far = agent.insert_new_node(np.array([0.25, 0.9]), came_from=0).node  # 0.3 from x^S
     assert (agent.graph.edge_id(far, 0) is not None) == link
     assert (agent.graph.edge_id(0, far) is not None) == link
@@ -879,7 +826,8 @@ def test_link_came_from_switch(compose_cfg, puddle_task, link):
 @pytest.mark.parametrize("bound", [True, False])
 def test_bound_gp_mean_switch(compose_cfg, puddle_task, bound, monkeypatch):
     from graphrl.agents.graph.exploration import GPPrediction
-    agent = switched_agent(compose_cfg, puddle_task, bound_gp_mean=bound)
+    agent = switched_agent(compose_cfg, puddle_task,
+                           **({} if bound else {"bound_gp_mean": None}))
     prior = puddle_task.prior
     pts = np.array([[0.5, 0.5], [0.96, 0.96]])  # outside and inside the goal x + y >= 1.9
     v_hat = prior.optimistic_value(pts)
@@ -951,26 +899,3 @@ def test_gp_variance_is_the_prediction_s_variance_without_v_hat(compose_cfg, pud
         agent.scorer.prior, optimistic_value=lambda p: asked.append(len(p)) or optimistic(p)))
     assert agent.scorer.gp_variance(pts).tobytes() == full.tobytes()
     assert asked == []
-
-
-def test_the_heuristic_weight_scales_the_optimistic_value_the_scores_see(compose_cfg,
-                                                                         puddle_task):
-    """agent.heuristic_weight: before any node reaches the goal a candidate's exit value
-    (σ less c(x^S, parent)) is r̂ + w·V̂, the GP having only V̂; w = 1 leaves the prior
-    untouched."""
-    from graphrl.params import ConfigError
-
-    plain = new_agent(compose_cfg, puddle_task)
-    assert plain.scorer.prior is puddle_task.prior
-    w = 0.7
-    agent = make_agent(agent_params(compose_cfg(f"agent.heuristic_weight={w}")),
-                       puddle_task.prior, np.random.default_rng(0))
-    cand = puddle_task.prior.start[None] + np.array([[0.05, 0.02], [0.3, 0.4]])
-    score = agent.scorer.exploration_score(cand, 0)
-    v_hat = puddle_task.prior.optimistic_value(cand)
-    r_hat = -puddle_task.prior.controller.planned_duration(puddle_task.prior.start, cand)
-    assert np.allclose(score.exit_value, r_hat + w * v_hat, rtol=0, atol=1e-12)
-    assert np.allclose(plain.scorer.exploration_score(cand, 0).exit_value, r_hat + v_hat,
-                       rtol=0, atol=1e-12)
-    with pytest.raises(ConfigError, match="heuristic_weight"):
-        agent_params(compose_cfg("agent.heuristic_weight=0"))
