@@ -768,27 +768,50 @@ def gaps(
 
 @app.command()
 def report(
-    figures: Annotated[Path, typer.Argument(help="A directory `graphrl plot` wrote into.")] = Path(
-        "outputs/figures"),
+    page: Annotated[str, typer.Argument(
+        help="results: the paper's figures (docs/results.md and the README's generated "
+             "block); extras: ours (docs/extras.md and the table of docs/additions.md).")
+    ] = "results",
+    runs: Annotated[Path, typer.Option(help="The experiments' run directories.")] = Path(
+        "outputs/experiments"),
+    out: Annotated[Path, typer.Option(help="Directory of the page and its PNG figures.")] = Path(
+        "docs"),
+    readme: Annotated[str, typer.Option(
+        help="results: the file whose <!-- generated:results --> block is rewritten "
+             "('none': no file).")] = "README.md",
+    additions: Annotated[str, typer.Option(
+        help="extras: the file whose <!-- generated:additions --> block is rewritten "
+             "('none': no file).")] = "docs/additions.md",
+    figures: Annotated[bool, typer.Option(help="Draw the pages' figures.")] = True,
 ) -> None:
-    """Collect every experiment's summary table and figures into FIGURES/README.md."""
-    if not figures.is_dir():
-        fail(f"figures directory {str(figures)!r} does not exist")
-    from graphrl.analysis.results import write_text
+    """Write a results page from the runs: every table, figure and verdict on the paper's
+    claims computed from the run directories, stamped with the commit, the runs' dates,
+    CPU, numpy and BLAS (atomically: a temp file, then a rename)."""
+    if page not in ("results", "extras"):
+        fail(f"page {page!r} is not one of: results, extras")
+    if not runs.is_dir():
+        fail(f"run directory {str(runs)!r} does not exist: run `make figures` first")
+    from graphrl.analysis import report as rp
+    from graphrl.analysis.pages import PageError
+    from graphrl.app.main import build_run_task, load_run
+    from graphrl.app.upgrade import upgraded_config
+    from graphrl.params import ConfigError
 
-    parts = ["# Every experiment's summary\n",
-             "Written by `graphrl report` (`make figures`); each table is the final "
-             "evaluation of every run, mean over seeds with a 95 % bootstrap interval.\n"]
-    for md in sorted(figures.glob("*_summary.md")):
-        stem = md.name.removesuffix("_summary.md")
-        parts.append(f"## {stem}\n")
-        images = sorted(p.name for p in figures.glob(f"{stem}*.png"))
-        parts.extend(f"![{name}]({name})\n" for name in images)
-        parts.append(md.read_text())
-    if len(parts) == 2:
-        fail(f"no *_summary.md in {str(figures)!r}: run `graphrl plot` first")
-    write_text("\n".join(parts), figures / "README.md")
-    typer.echo(f"wrote {figures / 'README.md'}")
+    def task_of(run_dir: Path):
+        cfg, meta = load_run(run_dir)
+        return build_run_task(cfg, label=meta["task"])
+
+    ctx = rp.Context(runs, out, normalise=upgraded_config, task_of=task_of,
+                     warn=lambda message: typer.echo(message, err=True), draw=figures,
+                     cache=Path("outputs/.cache/route"))
+    target = None if (readme if page == "results" else additions) == "none" else Path(
+        readme if page == "results" else additions)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        written = (rp.results(ctx, target) if page == "results" else rp.extras(ctx, target))
+    except (PageError, ConfigError) as err:
+        fail(str(err))
+    typer.echo("wrote " + ", ".join(map(str, written)))
 
 
 def main() -> None:

@@ -1,0 +1,171 @@
+"""`graphrl report`: the generated pages from (tiny, fake) run directories: the stamps, the
+table's columns, the claims and their verdicts, the blocks between markers, atomic writes,
+and one `error:` line with exit 2 for a missing run directory."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from graphrl.analysis.pages import TABLE_HEAD, PageError, replace_block
+from graphrl.analysis.results import metrics_table
+from graphrl.app.cli import app
+from graphrl.files import write_table
+
+OPT = -2.0
+FLOATS = {"cpu": "Test CPU 9000", "numpy": "9.9.9", "scipy": "1.0", "numba": "0.1",
+          "numpy_simd": ["X86_V2"], "machine": "x86_64", "gp_path": "fused"}
+
+
+def write_run(run_dir: Path, task: str, agent: str, seed: int, gaps: list[float],
+              nodes: int = 100, dt: float = 10.0) -> None:
+    """A completed run whose evaluations have these gaps (%) at dt, 2 dt, ...; a gap of
+    None is an evaluation that did not reach the goal (return -20)."""
+    rows = []
+    for i, g in enumerate(gaps):
+        ret = -20.0 if g is None else OPT * (1 + g / 100)
+        rows.append({"task": task, "agent": agent, "seed": seed, "episode": 5 * i,
+                     "training_time": dt * (i + 1), "eval_return": ret,
+                     "eval_reached_goal": g is not None, "optimal_return": OPT,
+                     "n_nodes": nodes, "n_edges": 4 * nodes, "wall_time": float(i)})
+    write_table(metrics_table(rows), run_dir / "metrics.parquet")
+    meta = {"status": "completed", "seed": seed, "task": task, "agent": agent,
+            "wall_time": 1.0, "numpy": "9.9.9", "python": "3.11.7", "floats": FLOATS,
+            "config": {"seed": seed, "agent": {"name": agent}, "task": {"kind": task}},
+            "oracle": {"converged": True, "reference": "fast marching, converged",
+                       "optimal_return": OPT}}
+    (run_dir / "run.json").write_text(json.dumps(meta))
+
+
+def sweep(root: Path, task: str, curves: dict[str, tuple[list, int]], seeds=range(3)) -> None:
+    for label, (gaps, nodes) in curves.items():
+        for s in seeds:
+            write_run(root / f"{label}_s{s}", task, label, s, [g if g is None else g + 0.1 * s
+                                                             for g in gaps], nodes)
+
+
+@pytest.fixture
+def experiments(tmp_path) -> Path:
+    root = tmp_path / "experiments"
+    write_run(root / "fig2", "puddle_maze", "graph", 0, [None, 8.0, 3.0, 0.9], 700)
+    sweep(root / "fig3a", "puddle_maze", {
+        "graph": ([None, 8.0, 3.0, 1.0], 700), "ps_maze_coarse": ([17.0] * 4, 256),
+        "ps_maze_fine": ([12.0, 11.0, 9.5, 9.3], 2401),
+        "uniform_500": ([None, None, 14.0, 13.0], 500),
+        "td": ([None] * 4, 900)})
+    sweep(root / "fig3b", "puddle_maze", {
+        "none": ([None, 8.0, 3.0, 1.0], 700), "noise": ([None, 25.0, 20.0, 19.0], 650),
+        "unknown_goal": ([None, None, 6.0, 1.05], 640)})
+    sweep(root / "fig5", "arm3", {
+        "graph_arm": ([None, 20.0, 5.0, 3.0], 1000), "ps_arm_coarse": ([40.0, 30, 25, 24], 729)})
+    return root
+
+
+def invoke(*args: str):
+    return CliRunner().invoke(app, ["report", *args])
+
+
+def test_results_page_stamps_table_claims_and_readme_block(experiments, tmp_path):
+    docs, readme = tmp_path / "docs", tmp_path / "README.md"
+    readme.write_text("# Title\n\n<!-- generated:results -->\nold table\n<!-- /generated -->\n"
+                      "\n## Kept\n")
+    result = invoke("results", "--runs", str(experiments), "--out", str(docs), "--readme",
+                    str(readme), "--no-figures")
+    assert result.exit_code == 0, result.output
+    page = (docs / "results.md").read_text()
+    # the stamps, from the runs' run.json (and git, where the report runs)
+    for stamp in ("| code (git commit) |", "| CPU | Test CPU 9000 |", "| numpy | 9.9.9 |",
+                  "| BLAS |", "UTC |"):
+        assert stamp in page, stamp
+    # one section per figure, each with the table's columns and its claims
+    for title in ("Figure 2", "Figure 3(a)", "Figure 3(b)", "Figure 4", "Figure 5"):
+        assert f"## {title}" in page
+    assert page.count("| " + " | ".join(TABLE_HEAD) + " |") == 5
+    assert "| `graph` | 3 | 1.10 [1.00, 1.20] | 3/3 |" in page  # median and CI of 1.0-1.2 %
+    assert "The refined graph contains about 730 nodes" in page
+    assert "cannot reach the same performance" in page
+    assert "ultimately reaches the same performance level" in page
+    assert "more accurate trajectories than PS" in page
+    # computed verdicts: the fake runs are built so that these go either way
+    line = next(x for x in page.splitlines() if "reasonable performance faster" in x)
+    assert line.endswith("**holds** |")
+    line = next(x for x in page.splitlines() if "approximately a fourth" in x)
+    assert "700 / 2401 = 0.29" in line and line.endswith("**holds** |")
+    line = next(x for x in page.splitlines() if "cannot reach the same" in x)
+    assert line.endswith("**holds** |")
+    line = next(x for x in page.splitlines() if "initially finds the goal faster" in x)
+    assert line.endswith("**does not hold** |")  # the fake uniform graph is no faster
+    # Fig. 2 and 4 need the task, which fake runs cannot build: said so, not guessed
+    assert "not evaluated" in page
+    text = readme.read_text()
+    assert "old table" not in text and text.startswith("# Title") and "## Kept" in text
+    assert "### Figure 3(a)" in text and "docs/results.md" in text
+
+
+def test_a_missing_run_directory_is_one_line_and_exit_2(experiments, tmp_path):
+    import shutil
+
+    shutil.rmtree(experiments / "fig3b")
+    result = invoke("results", "--runs", str(experiments), "--out", str(tmp_path / "d"),
+                    "--readme", "none", "--no-figures")
+    assert result.exit_code == 2
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: run directory")
+    assert "fig3b" in lines[0] and "does not exist" in lines[0]
+    assert not (tmp_path / "d" / "results.md").exists()
+    result = invoke("results", "--runs", str(tmp_path / "nowhere"), "--readme", "none")
+    assert result.exit_code == 2 and result.output.startswith("error: run directory")
+
+
+def test_pages_are_written_atomically(experiments, tmp_path, monkeypatch):
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "results.md").write_text("the previous page\n")
+
+    def refuse(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", refuse)
+    result = invoke("results", "--runs", str(experiments), "--out", str(docs), "--readme",
+                    "none", "--no-figures")
+    assert result.exit_code != 0
+    # the old page is whole, and no temp file is left beside it
+    assert (docs / "results.md").read_text() == "the previous page\n"
+    assert sorted(p.name for p in docs.iterdir()) == ["results.md"]
+
+
+def test_extras_page_ablation_pairs_and_additions_block(tmp_path):
+    root = tmp_path / "experiments"
+    for task in ("puddle", "puddle_maze"):
+        sweep(root / "ablation" / task, task, {
+            "none": ([None, 2.0, 1.0], 600), "paper": ([None, 8.0, 5.0], 650),
+            "no_goal_bias": ([None, 2.0, 1.5], 610)})
+    additions = tmp_path / "additions.md"
+    additions.write_text("# Additions\n<!-- generated:additions -->\n<!-- /generated -->\n"
+                         "hand-written\n")
+    result = invoke("extras", "--runs", str(root), "--out", str(tmp_path / "docs"),
+                    "--additions", str(additions), "--no-figures")
+    assert result.exit_code == 0, result.output
+    page = (tmp_path / "docs" / "extras.md").read_text()
+    assert "| CPU | Test CPU 9000 |" in page
+    # each entry against `none`, seed by seed: no_goal_bias is 0.5 points worse on all 3
+    line = next(x for x in page.splitlines() if x.startswith("| `no_goal_bias`"))
+    assert "+0.50 [+0.50, +0.50]" in line and "0 / 0 / 3 (of 3)" in line
+    # sections without runs say so in one line
+    assert page.count("*Not run:") >= 5
+    text = additions.read_text()
+    assert text.endswith("hand-written\n")
+    row = next(x for x in text.splitlines() if x.startswith("| `goal_bias`"))
+    assert "maze +0.50 [+0.50, +0.50], worse on 3/3" in row
+    assert "| `heuristic_weight` |" in text  # the removed ones too
+
+
+def test_a_block_needs_its_markers():
+    assert replace_block("a\n<!-- generated:x -->\nold\n<!-- /generated -->\nb", "x", "new",
+                         "f") == "a\n<!-- generated:x -->\nnew\n<!-- /generated -->\nb"
+    with pytest.raises(PageError, match="no <!-- generated:x --> marker"):
+        replace_block("no markers", "x", "new", "f")
