@@ -43,8 +43,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from graphrl.app.cli import child_pids
-
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
 GRAPHRL = str(Path(sys.executable).parent / "graphrl")
@@ -57,6 +55,8 @@ PEAK_POLL_S = 0.01
 
 def _tree(pid: int) -> list[int]:
     """pid and its descendants (a sweep's workers), as /proc lists them now."""
+    from graphrl.app.cli import child_pids
+
     out, todo = [], [pid]
     while todo:
         p = todo.pop()
