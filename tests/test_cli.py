@@ -113,10 +113,20 @@ def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path, seed):
     # a key the selected agent does not read: PS has no exploration schedules
     ("agent=ps_fine schedule.t_min.start=99", "schedule.t_min.start"),
     ("agent=ps_fine agent.schedule.t_min.start=99", "agent.schedule"),
-    ("agent.dead_end_radius=-1", "agent.dead_end_radius=-1.0 is out of range"),
-    ("agent.path_refinement=0", "agent.path_refinement=0.0 is out of range"),
-    ("agent.shortcut_region=circle", "agent.shortcut_region='circle' is not one of"),
-    ("agent.shortcut_final_spacing=0", "agent.shortcut_final_spacing=0.0 is out of range"),
+    ("agent.additions.blocked_cones.radius=-1",
+     "agent.additions.blocked_cones.radius=-1.0 is out of range"),
+    ("agent.additions.path_refinement.factor=0",
+     "agent.additions.path_refinement.factor=0.0 is out of range"),
+    ("agent.additions.shortcuts.region=circle",
+     "agent.additions.shortcuts.region='circle' is not one of"),
+    ("agent.additions.shortcuts.final_spacing=0",
+     "agent.additions.shortcuts.final_spacing=0.0 is out of range"),
+    ("agent.additions.nosuch=1", "Key 'nosuch' not in 'AdditionsParamsSchema'"),
+    ("agent/additions=[nosuch]", "Could not load 'agent/additions/nosuch'"),
+    # a key of an addition graph_paper does not compose
+    ("agent=graph_paper agent.additions.shortcuts.candidates=2",
+     "the addition 'shortcuts' is not composed in agent=graph_paper"),
+    ("agent.heuristic_weight=2", "Key 'heuristic_weight' not in 'GraphAgentParamsSchema'"),
     ("agent.schedule.theta_exp_min.end=2", "agent.schedule.theta_exp_min.end=2.0 is out of range"),
 ])
 def test_bad_override_exits_2_with_one_line(tmp_path, monkeypatch, override, needle):

@@ -154,26 +154,28 @@ def test_completion_marker_is_run_json_written_last(finished, tmp_path):
     assert not run_completed(tmp_path, cfg)               # nothing there
 
 
-def test_a_switch_added_since_a_run_counts_as_what_the_run_did(finished, tmp_path):
+def test_an_addition_added_since_a_run_counts_as_not_composed(finished, tmp_path):
     import shutil
 
     cfg, run = finished
     copy = tmp_path / "run"
     shutil.copytree(run, copy)
     meta = json.loads((copy / "run.json").read_text())
-    # a run from before `shortcut_new_states` existed ran without it (`_upgrade`: false)
-    del meta["config"]["agent"]["shortcut_new_states"]
+    # a run from before `path_refinement` existed ran without it (the upgrade: None)
+    del meta["config"]["agent"]["additions"]["path_refinement"]
     meta["config"]["oracle"]["cache_dir"] = str(tmp_path / "elsewhere")  # not a result
     (copy / "run.json").write_text(json.dumps(meta))
-    off, on = cfg.copy(), cfg.copy()
-    off.agent.shortcut_new_states, on.agent.shortcut_new_states = False, True
+    off, on = cfg.copy(), cfg.copy()  # on: the default composes it
+    off.agent.additions.path_refinement = None
+    assert on.agent.additions.path_refinement.factor == 0.1
     assert run_completed(copy, off)
     assert not run_completed(copy, on)
 
 
-def test_a_resumed_sweep_after_a_new_switch_is_one_group_in_the_tables(finished, tmp_path):
-    """A sweep resumed after a switch (off) was added keeps its old runs; `graphrl summary`
-    and `plot` then group them with the new ones by the config as today's code reads it."""
+def test_a_resumed_sweep_after_a_new_addition_is_one_group_in_the_tables(finished, tmp_path):
+    """A sweep resumed after an addition (not composed) was added keeps its old runs;
+    `graphrl summary` and `plot` then group them with the new ones by the config as
+    today's code reads it."""
     import shutil
 
     from graphrl.app.upgrade import upgraded_config
@@ -185,10 +187,10 @@ def test_a_resumed_sweep_after_a_new_switch_is_one_group_in_the_tables(finished,
         shutil.copytree(run, copy)
         meta = json.loads((copy / "run.json").read_text())
         meta["seed"] = meta["config"]["seed"] = seed
-        if seed == 0:  # made before `shortcut_final_spacing` existed: ran without it
-            del meta["config"]["agent"]["shortcut_final_spacing"]
+        if seed == 0:  # made before `path_refinement` existed: ran without it
+            del meta["config"]["agent"]["additions"]["path_refinement"]
         else:
-            meta["config"]["agent"]["shortcut_final_spacing"] = None
+            meta["config"]["agent"]["additions"]["path_refinement"] = None
         (copy / "run.json").write_text(json.dumps(meta))
         metrics = pq.read_table(copy / "metrics.parquet")
         i = metrics.schema.get_field_index("seed")
@@ -196,39 +198,68 @@ def test_a_resumed_sweep_after_a_new_switch_is_one_group_in_the_tables(finished,
         pq.write_table(metrics.set_column(i, metrics.schema.field(i), seeds),
                        copy / "metrics.parquet")
     # the raw configs differ in the key one of them lacks
-    assert "shortcut_final_spacing" in collect_runs([sweep]).group.iloc[0]
+    assert "path_refinement" in collect_runs([sweep]).group.iloc[0]
     runs = collect_runs([sweep], normalise=upgraded_config)
     assert runs.group.unique().tolist() == ["graph"] and runs.seed.nunique() == 2
     proc = subprocess.run([GRAPHRL, "summary", str(sweep)], capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0, proc.stderr
-    assert "[agent.shortcut_final_spacing" not in proc.stdout
+    assert "[agent.additions.path_refinement" not in proc.stdout
 
 
-@pytest.mark.parametrize("once, repeat", [(False, "every_step"), (True, "once")])
-def test_a_run_with_the_renamed_goal_bias_switch_still_loads(once, repeat):
+# `agent=graph` as runs stored it while the additions were flat switches
+FLAT_GRAPH_AGENT = {
+    "name": "graph", "beta": 0.05, "gp_neighbours": 10, "gp_noise": 0.001, "epsilon": 0.0,
+    "neighbour_radius": 0.12, "goal_bias": True, "goal_bias_repeat": "every_step",
+    "rescore_targets": False, "dead_end_radius": 0.05, "dead_end_angle": 45.0,
+    "shortcut_candidates": 1, "shortcut_span": 2, "shortcut_new_states": True,
+    "shortcut_region": "segment_or_triangle_sides", "shortcut_detours": True,
+    "shortcut_spacing": 0.01, "shortcut_final_spacing": 0.005, "shortcut_goal_chord": "final",
+    "blocked_cones": True, "blocked_variance": True, "blocked_short": False,
+    "contact_cones": False, "contact_cone_angle": 45.0, "goal_variance": True,
+    "goal_ends_exploration": True, "link_came_from": True, "bound_gp_mean": True,
+    "bound_exploration_edges": True, "eligible_sigma_max": False, "bound_edge_rewards": True,
+    "path_refinement": 0.1, "new_states_only": False, "heuristic_weight": 1.0, "kind": "graph"}
+
+
+def test_a_run_of_the_flat_switches_reads_as_today_s_nested_additions(compose_cfg):
+    """A stored run from when the additions were flat switches is the same config as
+    today's composition of its preset, so it loads, and a resumed sweep skips it."""
     from omegaconf import OmegaConf
 
-    from graphrl.app.upgrade import upgrade_config as _upgrade
+    from graphrl.app.upgrade import upgraded_config
 
-    # older runs have the boolean `goal_bias_once`, which `goal_bias_repeat` replaced
-    old = OmegaConf.create({"agent": {"kind": "graph", "goal_bias_once": once},
+    today = OmegaConf.to_container(compose_cfg("task=puddle"), resolve=True)
+    stored = {**today, "agent": {**FLAT_GRAPH_AGENT, "schedule": today["agent"]["schedule"]}}
+    assert upgraded_config(stored)["agent"] == today["agent"]
+
+
+@pytest.mark.parametrize("key, value", [("heuristic_weight", 1.5), ("goal_bias_once", True),
+                                        ("goal_bias_repeat", "once"),
+                                        ("rescore_targets", True)])
+def test_a_run_that_used_a_removed_addition_is_refused_in_one_line(key, value):
+    from omegaconf import OmegaConf
+
+    from graphrl.app.upgrade import upgrade_config
+    from graphrl.params import ConfigError
+
+    old = OmegaConf.create({"agent": {"kind": "graph", key: value},
                             "controller": {}, "task": {"kind": "puddle"}, "train": {}})
-    new = _upgrade(old)
-    assert new.agent.goal_bias_repeat == repeat and "goal_bias_once" not in new.agent
-    assert new.train.eval_every_time is None  # and, from before it, episodes-only evaluation
+    with pytest.raises(ConfigError, match=f"agent.{key}=.* no longer"):
+        upgrade_config(old)
 
 
 def test_a_run_from_before_the_task_chose_its_delta_keeps_the_delta_it_ran_with():
     from omegaconf import OmegaConf
 
-    from graphrl.app.upgrade import upgrade_config as _upgrade
+    from graphrl.app.upgrade import upgrade_config
 
     old = OmegaConf.create({"agent": {"kind": "graph"}, "controller": {"delta": 0.01},
                             "task": {"kind": "puddle"}, "train": {}})
-    new = _upgrade(old)
+    new = upgrade_config(old)
     assert new.task.controller_delta == 0.01 and new.controller.delta == 0.01
-    assert new.agent.shortcut_spacing is None  # its shortcuts were spaced by that δ
+    assert new.agent.additions.shortcuts is None  # it had no shortcuts
+    assert new.train.eval_every_time is None  # and, from before it, episodes-only evaluation
 
 
 def test_precheck_counts_completed_jobs_in_one_line(finished, tmp_path, capsys):

@@ -88,7 +88,7 @@ def test_the_blocked_additions_find_the_neighbours_the_kdtree_finds() -> None:
         train = dead.dead_ends[np.asarray(idx).reshape(len(moves), k)]
         zeros = np.zeros(train.shape[:2])
         expect = local_gp(moves, train, zeros, np.zeros(len(moves)), zeros, 0.1, 0.001).var
-        assert np.array_equal(dead.variance(moves), expect)
+        assert np.array_equal(dead.dead_end_variance(moves), expect)
 
 
 def test_the_greedy_policy_finds_the_nodes_the_kdtree_finds(puddle_task) -> None:

@@ -119,6 +119,7 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
             fail("--shell-completion needs one of install=SHELL, uninstall=SHELL or query=... "
                  "(e.g. `graphrl train --shell-completion install=bash`)")
         return None
+    overrides: list[str] = []
     try:
         overrides, hydra_args, search = _overrides(args)
         extra = list(hydra_args)
@@ -153,7 +154,7 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
     except ConfigError as err:
         fail(str(err))
     except Exception as err:  # Hydra/OmegaConf composition errors: one line, exit 2
-        fail(_one_line(err))
+        fail(config.uncomposed_addition(config_name, overrides) or _one_line(err))
     return None
 
 

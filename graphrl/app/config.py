@@ -10,6 +10,7 @@ any unknown, missing or out-of-range value.
 from __future__ import annotations
 
 import dataclasses
+import re
 import types
 import typing
 from dataclasses import dataclass
@@ -232,3 +233,30 @@ def oracle_config(cfg: DictConfig) -> OracleConfig:
 
 def snapshot_config(cfg: DictConfig) -> SnapshotConfig:
     return build(SnapshotConfig, plain(cfg.snapshots), "snapshots")
+
+
+_ADDITION_KEY = re.compile(r"^agent\.additions\.(\w+)\.\w")
+
+
+def uncomposed_addition(config_name: str, overrides: list[str]) -> str | None:
+    """The one-line message for an override of a key of an addition the agent does not
+    compose (OmegaConf's own is "Unexpected type for root"), else None."""
+    from hydra import compose, initialize_config_dir
+
+    keys = [o for o in overrides if _ADDITION_KEY.match(o)]
+    if not keys:
+        return None
+    rest = [o for o in overrides if o not in keys]
+    try:
+        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+            cfg = compose(config_name=config_name, overrides=rest)
+        additions = cfg.agent.additions
+    except Exception:  # the rest fails too, or the agent has no additions: Hydra's message
+        return None
+    for o in keys:
+        name = _ADDITION_KEY.match(o).group(1)
+        if name in additions and additions[name] is None:
+            return (f"{o.split('=', 1)[0]}: the addition {name!r} is not composed in "
+                    f"agent={cfg.agent.name}; add it first with +agent/additions=[{name}] "
+                    "(graphrl/conf/agent/additions/, docs/additions.md)")
+    return None

@@ -24,8 +24,11 @@ def upgrade_config(cfg: DictConfig) -> DictConfig:
         del cfg["schedule"]
     cfg.controller.pop("name", None)
     cfg.train.setdefault("eval_every_time", None)  # runs from before it: episodes only
-    if cfg.agent.get("kind") == "graph" and "additions" not in cfg.agent:
-        cfg.agent = _nested_additions(plain(cfg.agent))
+    if cfg.agent.get("kind") == "graph":
+        if "additions" not in cfg.agent:
+            cfg.agent = _nested_additions(plain(cfg.agent))
+        for name in AdditionsParams.__dataclass_fields__:  # one added since: not composed
+            cfg.agent.additions.setdefault(name, None)
     for marker, kind, grids in _OLD_TASK_KINDS:
         if marker in cfg.task and "kind" not in cfg.task:
             cfg.task.kind = kind

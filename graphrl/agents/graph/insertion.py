@@ -119,8 +119,9 @@ class GraphInsertion:
 @njit(cache=True)
 def _exploration_edges(edges, edge_int, out_int, out_cost, goal, c, v, goal_ends):
     """The edges that would shorten the visited path to their end, in order: alive, not
-    visited, (with goal_ends, an addition) not out of a goal node, c(a) finite, c(a) + r(e) > c(b) and
-    V(b) finite; with σ = c(a) + (r(e) + V(b)) and the exit value r(e) + V(b)."""
+    visited, (with goal_ends, an addition) not out of a goal node, c(a) finite,
+    c(a) + r(e) > c(b) and V(b) finite; with σ = c(a) + (r(e) + V(b)) and the exit value
+    r(e) + V(b)."""
     found = np.empty(len(edges), dtype=np.int64)
     sigma = np.empty(len(edges))
     exit_value = np.empty(len(edges))

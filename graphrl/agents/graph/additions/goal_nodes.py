@@ -6,9 +6,9 @@ reaching the goal there is new: its sampling density is measured among goal node
 
 from __future__ import annotations
 
-import numpy as np
-
 from typing import Any
+
+import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph.additions.base import Addition
