@@ -17,19 +17,19 @@ defaults:
   # an experiment config (conf/experiment/, `# @package _global_`) overrides all of the above
   - experiment: null
   # joblib, one job per core (conf/hydra/launcher/joblib_cores.yaml); on a cluster
-  # hydra/launcher=slurm, on one machine also submitit_local (README)
+  # hydra/launcher=slurm, on one machine also submitit_local
   - override hydra/launcher: joblib_cores
 
 seed: 0
 train:
   # Seconds of agent movement. The paper's Fig. 3 reports learning curves over training
-  # time; this is enough for the graph agent to converge on puddle (see README).
+  # time; this is enough for the graph agent to converge on puddle.
   max_training_time: 900
   max_episodes: 100000
   eval_every: 5
   eval_rollouts: 1   # averaged rollouts per evaluation (the noise experiment uses more)
   # also evaluate once training time passes each multiple of this many seconds (null:
-  # every eval_every episodes only; Fig. 5 and both Fig. 3(a) sweeps set it, README "Figure 5")
+  # every eval_every episodes only; Fig. 5 and both Fig. 3(a) sweeps set it)
   eval_every_time: null
 oracle:
   # grid points on the longest side, coarse to fine (the finest two are compared);

@@ -6,7 +6,7 @@ millions of random inputs, see tests/test_env_kernels.py):
 
 * ``v @ v`` / ``np.linalg.norm(v)`` of a 1-D vector is OpenBLAS ``ddot``: on the machine
   these kernels were written on, a forward chain of fused multiply-adds,
-  ``fma(v[i], v[i], s)`` from ``s = 0`` (`dot_fma2`); on the machine of 2026-12-21 the plain
+  ``fma(v[i], v[i], s)`` from ``s = 0`` (`dot_fma2`); on an AMD EPYC with AVX-512 the plain
   sum of the squares. The hold uses it only for its speed, which sets the number of
   sub-steps through a ceiling; `puddle_execute`, whose norms set the velocity, is told
   which one numpy uses (`puddle._dot_fused`). Each is checked on first use.

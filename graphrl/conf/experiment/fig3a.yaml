@@ -12,7 +12,7 @@ progress: false
 train:
   # evaluate every 10 s of training time too (besides every 5 episodes): the agents'
   # episodes differ in length, so episodes alone would time their curves at different
-  # resolutions (README, Figure 5: `train.eval_every_time`)
+  # resolutions
   eval_every_time: 10
 
 hydra:

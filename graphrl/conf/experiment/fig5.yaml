@@ -8,8 +8,8 @@ defaults:
 
 progress: false
 train:
-  # Chosen: the graph agent first reaches the goal after about 800 s and keeps refining;
-  # 3000 s lets every agent's curve flatten (README).
+  # Chosen: the graph agent first reaches the goal after a few hundred seconds and keeps
+  # refining; 3000 s lets every agent's curve flatten.
   max_training_time: 3000
   eval_every: 5
   # and every 10 s of training time: a graph episode lasts up to 30 s early on, a PS

@@ -1,5 +1,5 @@
 # @package _global_
-# Known-map planners, NOT learners (issue 14): OMPL's RRT* and BIT* given the hidden world
+# Known-map planners, NOT learners: OMPL's RRT* and BIT* given the hidden world
 # of each task, its return after 1, 10 and 60 s of planning wall time, each path replayed in
 # the true world by the evaluation every agent gets. Needs the optional package ompl
 # (pip install 'graphrl[ompl]'); `make figures` runs it only where ompl is importable.

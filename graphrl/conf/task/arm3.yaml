@@ -1,12 +1,12 @@
 # The planar 3-link arm reaching under static stability constraints (paper Sec. 5.2, Fig. 4),
-# exactly as ../shared/spec/tasks.md defines it; the layout (obstacles, start, goal) is chosen
+# exactly as docs/tasks.md defines it; the layout (obstacles, start, goal) is chosen
 # here. Lengths in metres, angles in radians, masses in kg.
 #
 # Chosen layout: a thin bar of two obstacles above the robot, beyond the reach of the elbow,
 # with a 0.25 m gap. The arm starts folded, its tip under the gap; the goal is above the
 # bar's left part. The optimal route (oracle) unfolds the arm up through the gap and bends
 # the hand over the top-left obstacle; with the gap blocked the arm must swing around the
-# left end of the top-left obstacle, which is much longer (README: both oracle numbers).
+# left end of the top-left obstacle, which is much longer (task=arm3_blocked).
 # The straight joint-space line to the nearest goal configuration (what V̂ suggests)
 # hits the bar, so the agent has to find the passage.
 defaults:
@@ -31,13 +31,13 @@ v_max: 1.0                              # rad/s, on the Euclidean norm of q̇
 # Chosen: the optimal route takes about 3 s; 30 s leaves room for an exploratory episode
 # in the 3-D joint space without one lost episode eating much of the budget.
 max_episode_time: 30.0
-# The oracle's 3-D grids (points on the longest side): the finest a full grid allows on
-# this machine; README (arm3) gives the refinement they reach.
+# The oracle's 3-D grids (points on the longest side): the finest a full grid allows in
+# 24 GiB of memory.
 oracle_grids: [161, 241, 321]
 # ... which converge only at first order here (staircased obstacles narrow the passage), so
 # the oracle also solves a box around the optimised path (padded by 0.2 rad on every side),
 # on grids of spacing 0.01, 0.01/√2 and 0.005 rad (the last about 11 M nodes), and
-# extrapolates them (README, arm3: both oracle methods)
+# extrapolates them (docs/results.md gives both methods' numbers)
 oracle_corridor: [0.01, 0.007071, 0.005]
 oracle_corridor_pad: 0.2
 # The local controller's δ (controller/straight.yaml), in radians: about 0.6 degrees per

@@ -1,6 +1,6 @@
-# arm3 with its passage blocked (README, arm3): the gap in the bar is filled by a third
+# arm3 with its passage blocked: the gap in the bar is filled by a third
 # obstacle, so the arm has to swing its hand around the top-left obstacle's far (left) end.
-# Everything else is arm3's. The spec asks that the blocked route cost at least 5 % more.
+# Everything else is arm3's. docs/tasks.md asks that the blocked route cost at least 5 % more.
 defaults:
   - arm3
   - _self_

@@ -1,5 +1,5 @@
 # The classic puddle world (Boyan & Moore 1995; Sutton 1996) in continuous time,
-# exactly as ../shared/spec/tasks.md defines it.
+# exactly as docs/tasks.md defines it.
 defaults:
   - puddle_schema
 
@@ -13,11 +13,9 @@ combine: max        # deepest puddle counts (RLPy); `sum` adds overlapping puddl
 v_max: 1.0
 # Chosen: 20 s is ~17x the optimal time (~1.2 s), room for a whole exploratory episode
 # without letting an early, lost episode eat a large part of the training budget.
-oracle_grids: [501, 1001, 2001]   # the oracle's grids: the finest two agree to 0.1 % (README)
+oracle_grids: [501, 1001, 2001]   # the oracle's grids: the finest two agree to 0.1 %
 max_episode_time: 20.0
 # The local controller's δ (controller/straight.yaml): 0.5 % of the box. Line 20 makes an
-# arrival within δ of a node that node, so δ is the finest the graph can place a state.
-# Against 0.01 (10 seeds, 900 s, with agent.shortcut_spacing at 0.01 either way): the
-# graph agent's median final gap 0.53 -> 0.49 % (seeds 0-9), 0.52 -> 0.51 % (seeds
-# 10-19), better on 14 of 20 seeds and worse on 4 (README, "A finer δ").
+# arrival within δ of a node that node, so δ is the finest the graph can place a state
+# (against 0.01: better on 14 of 20 seeds at 900 s).
 controller_delta: 0.005

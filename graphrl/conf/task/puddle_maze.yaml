@@ -19,9 +19,8 @@ combine: max
 v_max: 1.0
 # Chosen: the optimal route takes about 2 s; 30 s lets a whole exploratory episode wind
 # through the maze without one lost episode eating much of the budget.
-oracle_grids: [501, 1001, 2001]   # the oracle's grids: the finest two agree to 0.1 % (README)
+oracle_grids: [501, 1001, 2001]   # the oracle's grids: the finest two agree to 0.1 %
 max_episode_time: 30.0
-# The local controller's δ (controller/straight.yaml), as on `puddle`: 0.5 % of the box.
-# Against 0.01 (10 seeds, 900 s): median final gap 0.93 -> 0.95 %, better on 5 seeds and
-# worse on 1 (README, "A finer δ").
+# The local controller's δ (controller/straight.yaml), as on `puddle`: 0.5 % of the box
+# (against 0.01, 10 seeds at 900 s: better on 5, worse on 1).
 controller_delta: 0.005

@@ -1,6 +1,6 @@
 # The default launcher (train.yaml): multirun jobs run in parallel on this machine, one
 # process per core (joblib); each seeds its own generators from its config, so results do
-# not depend on n_jobs, nor on the launcher (hydra/launcher=slurm, submitit_local: README).
+# not depend on n_jobs, nor on the launcher (hydra/launcher=slurm, submitit_local).
 defaults:
   - joblib
   - _self_
