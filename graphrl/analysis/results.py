@@ -14,11 +14,7 @@ import numpy as np
 import pyarrow as pa
 
 from graphrl import arrow
-from graphrl.files import (
-    RunFileError,
-    read_parquet,
-    write_text,  # noqa: F401  (`graphrl report` takes it from here)
-)
+from graphrl.files import RunFileError, read_parquet
 
 METRICS_SCHEMA = pa.schema([
     ("task", pa.string()),
