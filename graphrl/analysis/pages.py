@@ -98,9 +98,11 @@ class Stamp:
             f"| also | {self.extra} |"])
 
 
-def stamp(run_dirs: Iterable[Path], repo: Path = Path(".")) -> Stamp:
-    """What made the runs: the code's commit, when they finished (their run.json's time),
-    and what decides their floats (run.json's `floats`, app/provenance.py)."""
+def stamp(run_dirs: Iterable[Path], repo: Path | None = None) -> Stamp:
+    """What made the runs: the code's commit (recorded by the runs, else the checkout that
+    holds them: `repo`, by default the first run's directory), when they finished (their
+    run.json's time), and what decides their floats (run.json's `floats`,
+    app/provenance.py)."""
     dirs = sorted({Path(d) for d in run_dirs})
     metas, times = [], []
     for d in dirs:
@@ -110,13 +112,14 @@ def stamp(run_dirs: Iterable[Path], repo: Path = Path(".")) -> Stamp:
         except Exception:  # noqa: BLE001 - a run without run.json has no provenance
             continue
     commits = _values(metas, "git_commit", "commit", "git.commit", "floats.commit")
+    repo = Path(repo if repo is not None else dirs[0] if dirs else ".").resolve()
     head = _git(["rev-parse", "--short=12", "HEAD"], repo)
     if commits:
         commit = ", ".join(commits) + " (recorded by the runs)"
     elif head:
-        dirty = _git(["status", "--porcelain", "--untracked-files=no", "--", "graphrl"], repo)
-        commit = head + (" (with uncommitted changes under graphrl/)" if dirty else "") + \
-            " (the checkout at report time; the runs record none)"
+        dirty = _git(["status", "--porcelain", "--untracked-files=no", "--", ":/graphrl"], repo)
+        commit = head + (" with uncommitted changes under graphrl/" if dirty else "") + \
+            " (the checkout the runs are in, at report time; the runs record none)"
     else:
         commit = "unknown (not a git checkout; the runs record none)"
     if times:

@@ -67,7 +67,7 @@ class Context:
     task_of: TaskOf | None = None    # None: the claims that need the task are not evaluated
     warn: Warn | None = None
     draw: bool = True                # draw the figures (tests may skip them)
-    repo: Path = Path(".")
+    repo: Path | None = None         # the git checkout (None: the one holding the runs)
     cache: Path | None = None        # where the optimal routes of Fig. 2 are kept
     loaded: dict = field(default_factory=dict)
 
@@ -362,9 +362,8 @@ def _relative(target: Path, base: Path) -> str:
 
 # --- the extras page -----------------------------------------------------------------
 
-def _absent(name: str, what: str) -> str:
-    return (f"*Not run: no completed runs under `outputs/experiments/{name}` "
-            f"({what}).*")
+def _absent(ctx: Context, name: str, what: str) -> str:
+    return f"*Not run: no completed runs under `{ctx.runs / name}` ({what}).*"
 
 
 def ablation_table(exp: Experiment, task: str) -> str:
@@ -397,7 +396,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
     abl = ctx.experiment("ablation")
     parts.append("## The ablation: what each addition buys (`experiment=ablation`)")
     if abl is None:
-        parts.append(_absent("ablation", "`graphrl train -m experiment=ablation`"))
+        parts.append(_absent(ctx, "ablation", "`graphrl train -m experiment=ablation`"))
     else:
         used.append(abl)
         parts.append(
@@ -411,6 +410,12 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
         for task in abl.tasks():
             parts += [f"### `{task}`", ablation_table(abl, task), optimum_line(abl, task)]
 
+    parts.append("## Where the nodes are: Fig. 2's claims over 10 seeds")
+    if abl is None:
+        parts.append(_absent(ctx, "ablation", "its `paper` and `none` runs are measured here"))
+    else:
+        parts += placement(ctx, abl)
+
     parts.append("## Fig. 3 on the classic puddle world")
     for name, maker, title in (
             ("fig3a_classic", fig3a_section, "Fig. 3(a)'s comparison on `puddle` (10 seeds, "
@@ -418,7 +423,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
             ("fig3b_classic", fig3b_section, "Fig. 3(b)'s variants on `puddle` (10 seeds, 900 s)")):
         exp = ctx.experiment(name)
         if exp is None:
-            parts += [f"### {title}", _absent(name, f"`graphrl train -m experiment={name}`")]
+            parts += [f"### {title}", _absent(ctx, name, f"`graphrl train -m experiment={name}`")]
             continue
         used.append(exp)
         s = maker(ctx, name, title)
@@ -428,7 +433,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
     det = ctx.experiment("fig3b")
     parts.append("## The unknown goal at 2700 s (`experiment=fig3b_unknown_long`)")
     if long is None or det is None:
-        parts.append(_absent("fig3b_unknown_long", "and `fig3b`, its known-goal reference"))
+        parts.append(_absent(ctx, "fig3b_unknown_long", "and `fig3b`, its known-goal reference"))
     else:
         used += [long]
         known = det.subset(lambda r: r.group == "none")
@@ -442,7 +447,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
     parts.append("## Near-optimal at 1800 s (`experiment=near_optimal`)")
     near = ctx.experiment("near_optimal", seeds=None)
     if near is None:
-        parts.append(_absent("near_optimal", "`graphrl train -m experiment=near_optimal`"))
+        parts.append(_absent(ctx, "near_optimal", "`graphrl train -m experiment=near_optimal`"))
     else:
         used.append(near)
         parts.append("`graph` and `graph_paper` on both worlds with twice the figures' budget "
@@ -467,7 +472,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
     eps = ctx.experiment("graph_paper_epsilon", seeds=None)
     parts.append("## Algorithm 1 as written: the choice of ε (`experiment=graph_paper_epsilon`)")
     if eps is None:
-        parts.append(_absent("graph_paper_epsilon",
+        parts.append(_absent(ctx, "graph_paper_epsilon",
                              "`graphrl train -m experiment=graph_paper_epsilon`"))
     else:
         used.append(eps)
@@ -480,7 +485,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
     arm = ctx.experiment("fig5", seeds=None)
     arm = arm.subset(lambda r: r.group == "graph_arm") if arm is not None else None
     if arm is None or arm.runs.empty or arm.runs.seed.max() < 10:
-        parts.append("*Not run: `outputs/experiments/fig5` holds no `graph_arm` seeds beyond 9 "
+        parts.append(f"*Not run: `{ctx.runs / 'fig5'}` holds no `graph_arm` seeds beyond 9 "
                      "(`graphrl train -m experiment=fig5 agent=graph_arm 'seed=range(10,20)'`).*")
     else:
         used.append(arm)
@@ -494,7 +499,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
     parts.append("## Known-map planners, not learners (`experiment=known_map`)")
     km = ctx.experiment("known_map", seeds=None)
     if km is None:
-        parts.append(_absent("known_map", "needs the optional package ompl: "
+        parts.append(_absent(ctx, "known_map", "needs the optional package ompl: "
                              "`pip install 'graphrl[ompl]'`, then `make extras`"))
     else:
         from graphrl.analysis.known_map_plots import known_map_markdown
@@ -520,6 +525,39 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
         write_block(additions, "additions", additions_block(abl))
         written.append(additions)
     return written
+
+
+def placement(ctx: Context, abl: Experiment) -> list[str]:
+    """The shares of the nodes near the optimal route, in puddles and in the upper left, at
+    the first goal, at fixed times and at the end, for `paper` and `none` of the ablation."""
+    import pandas as pd
+
+    from graphrl.analysis import placement as pl
+
+    out = ["`graph_paper` (`paper`) and `graph` (`none`) of the ablation, median over the seeds. "
+           "The route: the optimal route by fast marching, refined as the oracle refines its "
+           "path; the last row of each table is the box's own area shares (nodes spread "
+           "uniformly)."]
+    for task in abl.tasks():
+        dirs = [Path(d) for d in abl.table[(abl.table.task == task)
+                                           & abl.table.agent.isin(["paper", "none"])].run_dir]
+        if not dirs:
+            continue
+        built, why = _task_of(ctx, dirs[0])
+        if built is None:
+            out.append(f"*`{task}`: not measured: {why}.*")
+            continue
+        config = read_json(dirs[0] / "run.json").get("config", {})
+        route = cached_route(ctx, built, config.get("task", {}) if isinstance(config, dict)
+                             else {})
+        p = built.prior
+        rows = []
+        for d in dirs:
+            label = abl.table[abl.table.run_dir == str(d)].agent.iloc[0]
+            rows += [r | {"agent": label} for r in pl.placement_rows(d, route, built.cost_rate)]
+        out.append(pl.placement_markdown(pd.DataFrame(rows), pl.area_shares(
+            route, built.cost_rate, p.lo, p.hi)).split("\n\nmedians over seeds")[0])
+    return out
 
 
 def _worst(exp: Experiment, task: str) -> str:
