@@ -95,15 +95,40 @@ def test_the_maze_figure_3_runs_on_the_maze_with_maze_grids(compose_cfg):
     assert _sweep_values("fig3b")["variant"] == ["none", "noise", "unknown_goal"]
 
 
+def _leaves(node, prefix=""):
+    """(dotted key, value) of every leaf; an empty mapping (an addition without keys) and
+    None (one not composed) are leaves."""
+    if isinstance(node, dict) and node:
+        for k, v in node.items():
+            yield from _leaves(v, f"{prefix}{k}.")
+    else:
+        yield prefix[:-1], node
+
+
+def _changed(a, b) -> set[str]:
+    """What differs between two agent configs: the top-level keys and the additions."""
+    from omegaconf import OmegaConf
+    a, b = (dict(_leaves(OmegaConf.to_container(c, resolve=True))) for c in (a, b))
+    keys = {k for k in a.keys() | b.keys() if k.split(".")[0] != "name"
+            and a.get(k, "<none>") != b.get(k, "<none>")}
+    return {".".join(k.split(".")[:2]) if k.startswith("additions.") else k.split(".")[0]
+            for k in keys}
+
+
 def test_ablation_switches_one_addition_off_each(compose_cfg):
+    from graphrl.app.config import agent_params
+
     base = compose_cfg().agent
     for value in _sweep_values("ablation")["ablation"]:
         agent = compose_cfg("experiment=ablation", f"ablation={value}").agent
-        changed = {k for k in base if k != "name" and agent[k] != base[k]}
+        changed = _changed(base, agent)
         if value == "none":
             assert not changed and agent.name == "graph"
         elif value == "paper":
-            assert agent.name == "graph_paper" and len(changed) >= 8
+            assert agent.name == "graph_paper" and changed == {"epsilon"} | {
+                f"additions.{n}" for n in base.additions}
+            assert agent_params(compose_cfg("experiment=ablation", "ablation=paper")
+                                ).additions.composed() == []
         else:
             assert len(changed) == 1 and agent.name == f"graph-{value}", (value, changed)
 

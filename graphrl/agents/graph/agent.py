@@ -13,7 +13,7 @@ Nothing in this package can reach puddles, obstacles or the reward function.
 * selection     §4.5 select the next edge from V^exp
 * insertion     §4.6 insert_new_node, update_edge, exploration edges
 * additions/    what goes beyond the paper: components behind the hooks of
-                `additions.base.Addition`, called as `self.additions.<hook>(...)`; with none
+                `hooks.Addition`, called as `self.additions.<hook>(...)`; with none
                 composed (`agent=graph_paper`) every hook is the paper's
 """
 
@@ -26,9 +26,9 @@ from graphrl.agents.common.policy import GreedyGraphPolicy, graph_tables
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.common.stats import EpisodeStats, EpisodeTally
 from graphrl.agents.graph import sampling
-from graphrl.agents.graph.additions.base import MoveOutcome
 from graphrl.agents.graph.additions.registry import additions as compose_additions
 from graphrl.agents.graph.exploration import ExplorationScorer
+from graphrl.agents.graph.hooks import MoveOutcome
 from graphrl.agents.graph.insertion import GraphInsertion, InsertedNode
 from graphrl.agents.graph.params import GraphAgentParams
 from graphrl.agents.graph.planners import GraphPlanners

@@ -15,7 +15,7 @@ from numpy.linalg import _umath_linalg  # np.linalg.solve's gufunc
 
 from graphrl.agents.common.state_graph import StateGraph
 from graphrl.agents.graph import gp_kernels
-from graphrl.agents.graph.additions.base import PAPER, Addition
+from graphrl.agents.graph.hooks import PAPER, Addition
 from graphrl.tasks.base import Prior
 
 

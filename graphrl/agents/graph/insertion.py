@@ -15,8 +15,8 @@ from numba import njit
 
 from graphrl.agents.common.edge_arrays import EDGE_OUT_SLOT, FLAGS, VISITED
 from graphrl.agents.common.state_graph import StateGraph
-from graphrl.agents.graph.additions.base import PAPER, Addition
 from graphrl.agents.graph.exploration import ExplorationScorer
+from graphrl.agents.graph.hooks import PAPER, Addition
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.agents.graph.queue import ExplorationQueue
 from graphrl.tasks.base import Prior

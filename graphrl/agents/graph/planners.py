@@ -18,7 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
-from graphrl.agents.graph.additions.base import PAPER, Addition
+from graphrl.agents.graph.hooks import PAPER, Addition
 from graphrl.agents.graph.planning import PrioritizedSweeping
 from graphrl.agents.graph.queue import ExplorationQueue
 

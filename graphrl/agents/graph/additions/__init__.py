@@ -1,4 +1,4 @@
-"""Additions beyond Algorithm 1: each a component behind the hooks of `base.Addition`,
+"""Additions beyond Algorithm 1: each a component behind the hooks of `hooks.Addition`,
 composed under `agent.additions.<name>`; with none composed the agent is the paper's.
 
 * goal_bias.GoalBias                  (goal_bias)               §4.1
@@ -14,5 +14,5 @@ composed under `agent.additions.<name>`; with none composed the agent is the pap
 * path_refinement.PathRefinement      (path_refinement)         §4.2
 
 `registry.ADDITIONS` maps each name to its class; docs/additions.md says what each
-measured. This package imports nothing at its top: the paper's modules import `base`.
+measured.
 """

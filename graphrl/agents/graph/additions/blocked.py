@@ -25,9 +25,9 @@ import numpy as np
 
 from graphrl.agents.common import neighbours
 from graphrl.agents.common.state_graph import StateGraph
-from graphrl.agents.graph.additions.base import Addition, MoveOutcome
 from graphrl.agents.graph.additions.params import BlockedConeParams
 from graphrl.agents.graph.exploration import local_gp
+from graphrl.agents.graph.hooks import Addition, MoveOutcome
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.agents.graph.queue import ExplorationQueue
 from graphrl.kdtree import kd_tree

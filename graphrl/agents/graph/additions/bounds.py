@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from graphrl.agents.graph.additions.base import Addition
+from graphrl.agents.graph.hooks import Addition
 
 
 class BoundGPMean(Addition):

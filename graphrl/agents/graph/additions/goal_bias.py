@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from graphrl.agents.graph.additions.base import Addition
+from graphrl.agents.graph.hooks import Addition
 from graphrl.tasks.base import Prior
 
 # On the goal's doorstep (its nearest state within δ of x, so the target would be x itself)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
-from graphrl.agents.graph.additions.base import Addition
+from graphrl.agents.graph.hooks import Addition
 
 
 class GoalVariance(Addition):

@@ -10,7 +10,7 @@
 
 from __future__ import annotations
 
-from graphrl.agents.graph.additions.base import Addition
+from graphrl.agents.graph.hooks import Addition
 
 
 class LinkCameFrom(Addition):

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from graphrl.agents.graph.additions.base import Addition
 from graphrl.agents.graph.additions.params import PathRefinementParams
+from graphrl.agents.graph.hooks import Addition
 
 
 class PathRefinement(Addition):

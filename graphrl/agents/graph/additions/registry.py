@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from graphrl.agents.graph.additions.base import Addition, Additions
 from graphrl.agents.graph.additions.blocked import BlockedCones, DeadEndVariance
 from graphrl.agents.graph.additions.bounds import (
     BoundEdgeRewards,
@@ -15,6 +14,7 @@ from graphrl.agents.graph.additions.graph_links import GoalEndsExploration, Link
 from graphrl.agents.graph.additions.params import AdditionsParams
 from graphrl.agents.graph.additions.path_refinement import PathRefinement
 from graphrl.agents.graph.additions.shortcuts import ShortcutCandidates
+from graphrl.agents.graph.hooks import Addition, Additions
 
 ADDITIONS: dict[str, type[Addition]] = {
     "goal_bias": GoalBias,

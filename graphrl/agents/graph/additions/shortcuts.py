@@ -47,8 +47,8 @@ from typing import Any
 import numpy as np
 
 from graphrl.agents.common.state_graph import StateGraph
-from graphrl.agents.graph.additions.base import Addition
 from graphrl.agents.graph.additions.params import REGIONS, ShortcutParams
+from graphrl.agents.graph.hooks import Addition
 from graphrl.agents.graph.planners import GraphPlanners
 from graphrl.tasks.base import Prior
 

@@ -1,4 +1,4 @@
-"""The one interface every addition implements: hooks into Algorithm 1.
+"""The one interface every addition (`additions/`) implements: hooks into Algorithm 1.
 
 Each hook's default is what the paper does, so an addition overrides only the hooks it
 changes, and `Additions()` with nothing composed is Algorithm 1 itself. The paper's
@@ -10,12 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
-
-if TYPE_CHECKING:  # the agent imports this module; the hooks only see it at bind time
-    from graphrl.agents.graph.agent import GraphAgent
 
 
 @dataclass(frozen=True)
@@ -38,7 +35,7 @@ class Addition:
     ends_at_goal: bool = False
 
     @classmethod
-    def build(cls, agent: GraphAgent, params: Any) -> Addition:
+    def build(cls, agent: Any, params: Any) -> Addition:
         """The addition for `agent` (its graph, queue, planners and scorer exist) with its
         parameters (a `Switch` for one without keys)."""
         return cls()
@@ -116,7 +113,7 @@ class Additions(Addition):
         self.ends_at_goal = any(cls.ends_at_goal for _, cls, _ in self.specs)
         self._compose({})
 
-    def bind(self, agent: GraphAgent) -> None:
+    def bind(self, agent: Any) -> None:
         """Build the additions for `agent` once its paper parts exist."""
         self._compose({name: cls.build(agent, p) for name, cls, p in self.specs})
 
