@@ -1,5 +1,5 @@
 """Sweeps through other Hydra launchers: the same seeds give the same metrics whichever
-launcher runs them (conf/hydra/launcher/, README "Running sweeps on a SLURM cluster")."""
+launcher runs them (graphrl/conf/hydra/launcher/)."""
 
 from __future__ import annotations
 

@@ -363,7 +363,7 @@ def test_a_lower_cost_with_more_hops_that_rounds_to_the_same_sum(lazy: bool) -> 
 
     Before the fix the predecessor p kept rhs (1.5, 1), which no longer rested on
     anything, so a later raise of g(u) did not reach it: p stayed at 1.5 where the
-    shortest cost is 6.25 (seen on the arm, Fig. 5 seed 7; README, Speed).
+    shortest cost is 6.25 (seen on the arm, Fig. 5 seed 7).
     """
     graph = Graph(lazy=lazy)
     p, u, w = graph.add_node(), graph.add_node(), graph.add_node()

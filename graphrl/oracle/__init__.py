@@ -54,7 +54,7 @@ REPLAY_ATOL = 1e-9
 # the optimiser's collision margin (m) is doubled until its path replays without contact
 OPTIMISE_MARGINS = tuple(MARGIN * 2.0 ** k for k in range(4))
 # its coarse-to-fine rounds: waypoints in the first, then each round halves every segment
-# (arm3: 16 waypoints give 1.333195, 31 give 1.333178, README)
+# (arm3: 16 waypoints give 1.333195, 31 give 1.333178)
 OPTIMISE_FIRST_WAYPOINTS = 16
 OPTIMISE_ROUNDS = 2
 # bumped when the oracle of tasks with obstacles changes what it computes: their cached
