@@ -899,3 +899,42 @@ def test_gp_variance_is_the_prediction_s_variance_without_v_hat(compose_cfg, pud
         agent.scorer.prior, optimistic_value=lambda p: asked.append(len(p)) or optimistic(p)))
     assert agent.scorer.gp_variance(pts).tobytes() == full.tobytes()
     assert asked == []
+
+
+def test_the_hooks_default_to_the_paper():
+    """With no addition composed every hook is Algorithm 1's own step."""
+    from graphrl.agents.graph.hooks import PAPER
+
+    mean = np.array([0.5, -1.0])
+    np.testing.assert_array_equal(PAPER.gp_mean(mean, np.array([-2.0, -2.0]),
+                                                np.array([True, False])), [0.0, -1.0])
+    np.testing.assert_array_equal(PAPER.variance(np.zeros((2, 2)), np.zeros(2, bool), mean),
+                                  mean)
+    assert PAPER.exploration_edge_floor(np.zeros(3)) == -np.inf
+    assert PAPER.theta_exp_min(0, 0.3) == 0.3 and PAPER.edge_reward(0, 1, -0.2) == -0.2
+    assert PAPER.neighbours({1, 2}, 7) == {1, 2} and not PAPER.ends_at_goal
+    assert PAPER.extra_candidates(0, np.zeros(2), 0.1, np.zeros(2)) is None
+    assert PAPER.path_candidates(0) is None
+    keep = np.array([True, False])
+    assert PAPER.keep_candidates(np.zeros(2), np.zeros((2, 2)), keep, False) is keep
+
+
+def test_composed_hooks_apply_in_their_order():
+    from graphrl.agents.graph.hooks import Addition, Additions
+
+    class Halve(Addition):
+        def theta_exp_min(self, x, theta):
+            return theta / 2
+
+    class Shift(Addition):
+        ends_at_goal = True
+
+        def theta_exp_min(self, x, theta):
+            return theta + 1.0
+
+    both = Additions([("halve", Halve, None), ("shift", Shift, None)])
+    assert both.ends_at_goal  # known before the parts are built
+    both.bind(agent=None)
+    assert both.theta_exp_min(0, 4.0) == 3.0 and "halve" in both
+    assert Additions([("shift", Shift, None), ("halve", Halve, None)]).theta_exp_min(0, 4.0) \
+        == 4.0  # unbound: no part acts yet
