@@ -49,7 +49,7 @@ seeds: install
 # `completed` for the same config is skipped, the others (never run, interrupted, failed)
 # run again. Then the plots.
 EXP := outputs/experiments
-# Known-map planners, not learners (issue 14): OMPL's RRT* and BIT* given the hidden world,
+# Known-map planners, not learners: OMPL's RRT* and BIT* given the hidden world,
 # run only where the optional package ompl is installed (pip install 'graphrl[ompl]').
 # Their rows join the Fig. 3(a) and Fig. 5 tables (not the learning curves: their x-axis
 # is planning time); `graphrl known-map` draws their return against planning time.
@@ -78,14 +78,14 @@ figures: install
 		--title "3-link arm, 10 seeds (Fig. 5)"
 	$(BIN)/graphrl plot $(EXP)/fig5/graph_arm_s0 --out outputs/figures --name fig4 \
 		--title "3-link arm: the graph agent's learned motion, seed 0 (Fig. 4)"
-	$(BIN)/graphrl report outputs/figures
+	$(BIN)/graphrl report results
 
-# its name from the fifteenth to the nineteenth session (2026-12-21); `figures` since
+# an alias of `figures`
 paper: figures
 
 # `figures`, then our extra experiments: the classic-world counterparts, the unknown goal at
-# 2700 s, the choice of ε for Algorithm 1 as written, the ablation, issue 15's 1800 s runs
-# (near_optimal) and the node placement (part of `figures` until the twentieth session)
+# 2700 s, the choice of ε for Algorithm 1 as written, the ablation, the 1800 s runs
+# (near_optimal) and the node placement
 extras: figures
 	$(BIN)/graphrl train -m experiment=fig3b_unknown_long
 	$(BIN)/graphrl plot $(EXP)/fig3b_unknown_long $(EXP)/fig3b/none_s* --out outputs/figures \
@@ -110,7 +110,7 @@ extras: figures
 	$(BIN)/graphrl placement $(EXP)/ablation/*/paper_s* \
 		$(EXP)/ablation/*/none_s* --out outputs/figures --name fig2_placement
 	$(if $(KNOWN_MAP),$(MAKE) known-map-figure)
-	$(BIN)/graphrl report outputs/figures
+	$(BIN)/graphrl report extras
 
 # return against planning time, with the optimum and the graph agent's final return
 known-map-figure: install

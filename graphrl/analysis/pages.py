@@ -46,19 +46,29 @@ def _git(args: list[str], cwd: Path) -> str | None:
 
 
 def _report_blas() -> str:
-    """The BLAS numpy calls here (threadpoolctl's view: library, version, kernels)."""
+    """The BLAS libraries numpy and scipy call here (threadpoolctl's view: library,
+    version, kernels), or numpy's build record."""
     try:
+        import scipy.linalg  # noqa: F401 - loads scipy's own BLAS, if it has one
         from threadpoolctl import threadpool_info
 
+        found = []
         for lib in threadpool_info():
-            if lib.get("user_api") == "blas":
-                arch = f", {lib['architecture']} kernels" if lib.get("architecture") else ""
-                return f"{lib.get('internal_api', '?')} {lib.get('version', '?')}{arch}"
+            if lib.get("user_api") != "blas":
+                continue
+            path = str(lib.get("filepath", ""))
+            owner = next((o for o in ("numpy", "scipy") if f"{o}.libs" in path
+                          or f"/{o}/" in path), "")
+            arch = f", {lib['architecture']} kernels" if lib.get("architecture") else ""
+            found.append(f"{owner + ': ' if owner else ''}{lib.get('internal_api', '?')} "
+                         f"{lib.get('version', '?')}{arch}")
+        if found:
+            return "; ".join(sorted(found))
     except Exception:  # noqa: BLE001 - provenance is best effort
         pass
     try:
         blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
-        return f"{blas.get('name', '?')} {blas.get('version', '?')}"
+        return f"numpy: {blas.get('name', '?')} {blas.get('version', '?')}"
     except Exception:  # noqa: BLE001
         return "unknown"
 
@@ -132,8 +142,8 @@ def stamp(run_dirs: Iterable[Path], repo: Path | None = None) -> Stamp:
     recorded_blas = _values(metas, "floats.blas", "blas")
     numpys = _values(metas, "floats.numpy", "numpy")
     blas = "; ".join(recorded_blas) + " (recorded by the runs)" if recorded_blas else (
-        f"{_report_blas()} (numpy {np.__version__}'s, where the report ran; the runs "
-        "record numpy's version, not its BLAS)")
+        f"{_report_blas()} (where the report ran, numpy {np.__version__}; the runs record "
+        "numpy's version, not its BLAS)")
     extra = "; ".join(f"{what} {', '.join(v)}" for what, v in (
         ("scipy", _values(metas, "floats.scipy")), ("numba", _values(metas, "floats.numba")),
         ("numpy SIMD", _values(metas, "floats.numpy_simd")),
