@@ -169,3 +169,15 @@ def test_a_block_needs_its_markers():
                          "f") == "a\n<!-- generated:x -->\nnew\n<!-- /generated -->\nb"
     with pytest.raises(PageError, match="no <!-- generated:x --> marker"):
         replace_block("no markers", "x", "new", "f")
+
+
+def test_the_additions_registry_covers_the_agent_and_the_ablation():
+    """docs/additions.md's rows cannot drift from the code: every addition the agent
+    composes has a row, and every ablation entry switches off one of them."""
+    from graphrl.analysis.additions import REMAINING
+    from graphrl.app.main import CONF_DIR
+
+    registry = pytest.importorskip("graphrl.agents.graph.additions.registry")
+    assert set(registry.ADDITIONS) == {a.key.split(".")[0] for a in REMAINING}
+    entries = {p.stem for p in (Path(CONF_DIR) / "ablation").glob("*.yaml")}
+    assert entries - {"none", "paper", "epsilon"} == {e for a in REMAINING for e in a.entries}
