@@ -410,7 +410,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
         for task in abl.tasks():
             parts += [f"### `{task}`", ablation_table(abl, task), optimum_line(abl, task)]
 
-    parts.append("## Where the nodes are: Fig. 2's claims over 10 seeds")
+    parts.append("## Where the nodes are: Fig. 2's claims over the ablation's seeds")
     if abl is None:
         parts.append(_absent(ctx, "ablation", "its `paper` and `none` runs are measured here"))
     else:
@@ -431,42 +431,47 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
 
     long = ctx.experiment("fig3b_unknown_long")
     det = ctx.experiment("fig3b")
-    parts.append("## The unknown goal at 2700 s (`experiment=fig3b_unknown_long`)")
+    parts.append("## The unknown goal with a longer budget (`experiment=fig3b_unknown_long`)")
     if long is None or det is None:
         parts.append(_absent(ctx, "fig3b_unknown_long", "and `fig3b`, its known-goal reference"))
     else:
         used += [long]
-        known = det.subset(lambda r: r.group == "none")
-        images = curves(ctx, combine("unknown_long", long, known), "fig3b_unknown_long",
-                        "Maze: unknown goal at 2700 s, known goal at 900 s, 10 seeds")
-        parts += ["The unknown goal given three times the budget, against the known goal's "
-                  "900 s of Fig. 3(b): does it ultimately reach the same level?",
-                  _images(images), results_table(long, names=FIG3B_NAMES),
+        both = combine("unknown_long", long, det.subset(lambda r: r.group == "none"))
+        images = curves(ctx, both, "fig3b_unknown_long",
+                        f"Maze: unknown goal ({_scope(long)}) against the known goal")
+        parts += ["The unknown goal given a longer budget, against the known goal's "
+                  "runs of Fig. 3(b): does it ultimately reach the same level?",
+                  _images(images), results_table(both, names={
+                      "none": f"`graph`, known goal (`fig3b`, {_scope(det)})",
+                      "unknown_goal": f"`graph`, unknown goal ({_scope(long)})"}),
                   claims_table(cl.unknown_goal(long, det))]
 
-    parts.append("## Near-optimal at 1800 s (`experiment=near_optimal`)")
+    parts.append("## Near-optimal with a longer budget (`experiment=near_optimal`)")
     near = ctx.experiment("near_optimal", seeds=None)
     if near is None:
         parts.append(_absent(ctx, "near_optimal", "`graphrl train -m experiment=near_optimal`"))
     else:
         used.append(near)
-        parts.append("`graph` and `graph_paper` on both worlds with twice the figures' budget "
-                     "(the schedules end at episode 150, which the maze's runs reach only "
-                     "after 900 s). Worst / median: the worst seed's final gap over the median.")
+        parts.append(f"`graph` and `graph_paper` on both worlds with a longer budget "
+                     f"({_scope(near)}): the exploration schedules end at episode 150, which "
+                     "the maze's runs of Fig. 3 do not reach. Worst / median: the worst "
+                     "seed's final gap over the median.")
         more = ctx.experiment("near_optimal_seeds10_19", seeds=None)
-        for exp, what in ((near, "seeds 0-9"), (more, "seeds 10-19")):
+        if more is None:
+            parts.append("*More seeds: not run (`graphrl train -m experiment=near_optimal "
+                         "'seed=range(10,20)' hydra.sweep.dir=outputs/experiments/"
+                         "near_optimal_seeds10_19`).*")
+        else:
+            used.append(more)
+        for exp in (near, more):
             if exp is None:
-                parts.append(f"*{what}: not run (`graphrl train -m experiment=near_optimal "
-                             "'seed=range(10,20)' hydra.sweep.dir=outputs/experiments/"
-                             "near_optimal_seeds10_19`).*")
                 continue
-            if exp is more:
-                used.append(more)
+            seeds = f"seeds {int(exp.runs.seed.min())}-{int(exp.runs.seed.max())}"
             for task in exp.tasks():
-                parts += [f"### `{task}`, {what}", results_table(exp, task),
+                parts += [f"### `{task}`, {seeds}", results_table(exp, task),
                           _worst(exp, task)]
-        images = curves(ctx, near, "near_optimal", "1800 s: graph against graph_paper, "
-                        "10 seeds", statistic="median")
+        images = curves(ctx, near, "near_optimal", f"graph against graph_paper ({_scope(near)})",
+                        statistic="median")
         parts.append(_images(images[-1:]))
 
     eps = ctx.experiment("graph_paper_epsilon", seeds=None)
@@ -476,8 +481,9 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
                              "`graphrl train -m experiment=graph_paper_epsilon`"))
     else:
         used.append(eps)
-        parts.append("`agent=graph_paper` with ε ∈ {0, 0.05, 0.1, 0.2} on line 13, 5 seeds "
-                     "each; the preset uses 0.05.")
+        parts.append(f"`agent=graph_paper` with each ε of line 13 ({_scope(eps)} per ε and "
+                     "task); the preset's ε is the one `graphrl/conf/agent/graph_paper.yaml` "
+                     "names.")
         for task in eps.tasks():
             parts += [f"### `{task}`", results_table(eps, task)]
 
