@@ -187,6 +187,7 @@ def test_multirun_sweep_end_to_end(tmp_path):
     assert table.returncode == 0 and "median of 2" in table.stdout
 
 
+@pytest.mark.slow
 def test_version_and_help_without_schemas(tmp_path):
     from importlib.metadata import version
 
@@ -200,6 +201,7 @@ def test_version_and_help_without_schemas(tmp_path):
     assert "_schema" not in helped.stdout  # typed schemas, not choices
 
 
+@pytest.mark.slow
 def test_a_single_run_records_hydra_s_mode_as_hydra_does(tmp_path):
     """The console script skips Hydra's composition for `get_mode` (cli._mode_known) and the
     interpreter's teardown (cli.main): the run's Hydra record is still Hydra's, with

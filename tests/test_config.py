@@ -163,6 +163,7 @@ def test_the_tasks_delta_is_not_part_of_the_oracles_cache_key(compose_cfg):
             == task_spec(compose_cfg()))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("config_name", ["train", "oracle"])
 def test_no_config_sets_hydra_mode(config_name):
     """`cli._mode_known` answers Hydra's `get_mode` (the mode the configs set) without

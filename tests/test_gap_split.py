@@ -14,6 +14,7 @@ def free_task(compose_cfg):
                                       "task.goal={kind:disk,center:[0.8,0.8],radius:0.05}"))
 
 
+@pytest.mark.slow
 def test_zigzag_in_free_space_is_all_placement(free_task):
     p = free_task.prior
     goal = p.goal.nearest_point(p.start[None])[0]

@@ -42,6 +42,7 @@ def test_free_space_gives_the_straight_line_to_the_goal():
     assert np.max(np.abs(opt.waypoints[:, 1] - 0.5)) < 1e-4
 
 
+@pytest.mark.slow
 def test_around_a_wall_gives_the_taut_string():
     # shortest path: to the wall's top corners, across, then straight to the goal disk
     corner_a, corner_b = np.array([0.45, 0.7]), np.array([0.55, 0.7])
@@ -82,6 +83,7 @@ def test_arm_free_space_gives_the_straight_joint_space_line(compose_cfg):
     assert oracle.replay(task, w) == pytest.approx(-opt.cost, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_arm_reference_is_achievable(compose_cfg, monkeypatch):
     # coarse grids, no random-move refinement and one short optimisation round keep this
     # quick; the real oracle uses the task's grids, the refinement and two rounds

@@ -67,6 +67,7 @@ def _sweep_values(name: str) -> dict[str, list[str]]:
             if k in ("agent", "task", "variant", "ablation")}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_every_swept_choice_of_every_experiment_composes(compose_cfg, name):
     from graphrl.app.config import agent_params
@@ -115,6 +116,7 @@ def _changed(a, b) -> set[str]:
             for k in keys}
 
 
+@pytest.mark.slow
 def test_ablation_switches_one_addition_off_each(compose_cfg):
     from graphrl.app.config import agent_params
 
