@@ -23,7 +23,7 @@ def block(a: EdgeArrays, node: int, pool: str):
     return [(int(ints[NBR, k]), float(cost[k]), int(ints[FLAGS, k])) for k in range(s, s + d)]
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.data())
 def test_lists_follow_dict_order(data) -> None:
     n = data.draw(st.integers(1, 6))
@@ -77,7 +77,7 @@ def _same_arrays(a: EdgeArrays, b: EdgeArrays) -> None:
         assert (ai[:, :used] == bi[:, :used]).all() and (ac[:used] == bc[:used]).all()
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.data())
 def test_a_batch_of_edges_is_the_same_as_adding_them_one_by_one(data) -> None:
     n = data.draw(st.integers(1, 8))

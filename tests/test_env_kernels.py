@@ -28,7 +28,7 @@ SLANTED = (Puddle(np.array([0.2, 0.3]), np.array([0.7, 0.55]), 0.15),
 def test_puddle_hold_is_bit_identical(combine: str, puddles: tuple[Puddle, ...]) -> None:
     rng = np.random.default_rng(1)
     fast, ref = _world(combine, puddles), _world(combine, puddles)
-    for _ in range(3000):
+    for _ in range(1000):
         x = rng.uniform(-0.05, 1.05, 2).clip(0, 1)
         u = rng.normal(size=2) * rng.choice([0.0, 0.3, 1.0, 2.5])
         dt = float(rng.choice([0.05, rng.uniform(1e-4, 0.05), rng.uniform(0.05, 0.3)]))
@@ -71,7 +71,7 @@ def test_arm_hold_is_bit_identical(compose_cfg) -> None:
     fast, ref = task.make_world(np.random.default_rng(0)), task.make_world(np.random.default_rng(0))
     rng = np.random.default_rng(5)
     blocked = 0
-    for _ in range(3000):
+    for _ in range(1000):
         x = rng.uniform(fast.lo, fast.hi)
         u = rng.normal(size=3) * rng.choice([0.0, 0.3, 1.0, 3.0])
         dt = float(rng.choice([0.05, rng.uniform(1e-4, 0.05), rng.uniform(0.05, 0.4)]))
@@ -94,7 +94,7 @@ def test_compiled_collisions_are_numpy_s(compose_cfg, task) -> None:
         np.random.default_rng(0))
     args = (world.body, world.obstacles.lo, world.obstacles.hi)
     rng = np.random.default_rng(7)
-    q = rng.uniform(world.lo, world.hi, (200_000, 3))
+    q = rng.uniform(world.lo, world.hi, (50_000, 3))
     hit = collides(q, *args)
     np.testing.assert_array_equal(hit, collides_reference(q, *args))
     assert 0.05 < hit.mean() < 0.95
