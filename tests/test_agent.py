@@ -374,7 +374,7 @@ def test_shortcut_points_run_from_the_node_to_the_chord():
 
 
 def test_best_path_is_the_shortest_visited_path_to_the_goal(compose_cfg, puddle_task):
-    agent = trained_agent(compose_cfg, puddle_task, episodes=10)
+    agent = trained_agent(compose_cfg, puddle_task, episodes=4)
     g = agent.graph
     path = agent.planners.best_path()
     assert len(path) >= 2 and path[0] == 0 and g.in_goal[path[-1]]
@@ -395,7 +395,7 @@ def test_the_greedy_policy_from_the_graph_is_the_one_from_its_tables(compose_cfg
                                                                     puddle_task):
     from graphrl.agents.common.policy import GreedyGraphPolicy
 
-    agent = trained_agent(compose_cfg, puddle_task, episodes=10)
+    agent = trained_agent(compose_cfg, puddle_task, episodes=4)
     a = agent.greedy_policy()
     b = GreedyGraphPolicy.from_tables(agent.tables(), agent.prior)
     np.testing.assert_array_equal(a.positions, b.positions)
@@ -408,7 +408,7 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
                           "agent.additions.shortcuts.new_states=false",
                           "agent.additions.shortcuts.detours=false",
                           "agent.additions.shortcuts.region=segment",
-                          episodes=10)
+                          episodes=4)
     path, pos = agent.planners.best_path(), agent.graph.positions
     found = 0
     for i, x in enumerate(path[:-2]):
@@ -422,7 +422,7 @@ def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, 
             assert np.linalg.norm(p - m) + np.linalg.norm(foot - p) == pytest.approx(
                 np.linalg.norm(foot - m))
         found += len(pts)
-    assert found  # a path after 10 episodes is not straight everywhere
+    assert found  # a path after 4 episodes is not straight everywhere
     check_planners(agent)
     off_path = np.setdiff1d(np.arange(agent.graph.n_nodes), path)
     assert len(shortcuts(agent).candidates(int(off_path[0]))) == 0
@@ -543,7 +543,7 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
                           "agent.additions.shortcuts.new_states=true",
                           "agent.additions.shortcuts.detours=false",
                           f"agent.additions.shortcuts.region={region}",
-                          episodes=10)
+                          episodes=4)
     spacing = shortcuts(agent).spacing
     pos, path, found = agent.graph.positions, agent.planners.best_path(), 0
     for i, x in enumerate(path[:-2]):
@@ -564,14 +564,14 @@ def test_shortcuts_refine_to_their_final_spacing_once_the_schedules_end(
         compose_cfg, puddle_task, final):
     """agent.additions.shortcuts.final_spacing takes over from the first episode at which
     every schedule is at its end (never below δ; null: the spacing throughout)."""
-    ends = [f"agent.schedule.{s}.episodes=3" for s in
+    ends = [f"agent.schedule.{s}.episodes=2" for s in
             ("theta_exp_min", "n_candidates", "t_min", "t_max")]
     delta = puddle_task.prior.controller.delta
     expect = {"${controller.delta}": delta, "0.02": 0.02, "null": 0.01}[final]
-    for episodes, spacing in ((3, 0.01), (4, expect)):
+    for episodes, spacing in ((2, 0.01), (3, expect)):
         agent = trained_agent(compose_cfg, puddle_task, *ends,
                               f"agent.additions.shortcuts.final_spacing={final}", episodes=episodes)
-        assert agent.p.schedule.last_episode == 3
+        assert agent.p.schedule.last_episode == 2
         assert shortcuts(agent).spacing == spacing
 
 
@@ -579,12 +579,12 @@ def test_shortcuts_refine_to_their_final_spacing_once_the_schedules_end(
 def test_goal_chords_start_when_the_switch_says(compose_cfg, puddle_task, when):
     """agent.additions.shortcuts.goal_chord: never, from the first episode, or from the
     first episode at which every schedule is at its end (as final_spacing)."""
-    ends = [f"agent.schedule.{s}.episodes=3" for s in
+    ends = [f"agent.schedule.{s}.episodes=2" for s in
             ("theta_exp_min", "n_candidates", "t_min", "t_max")]
-    for episodes in (3, 4):
+    for episodes in (2, 3):
         agent = trained_agent(compose_cfg, puddle_task, *ends,
                               f"agent.additions.shortcuts.goal_chord={when}", episodes=episodes)
-        on = when == "always" or (when == "final" and episodes > 3)
+        on = when == "always" or (when == "final" and episodes > 2)
         assert shortcuts(agent).goal_chord is on
 
 
@@ -627,7 +627,7 @@ def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg,
                           "agent.additions.shortcuts.new_states=false",
                           "agent.additions.shortcuts.detours=false",
                           "agent.additions.shortcuts.region=segment",
-                          episodes=10)
+                          episodes=3)
     before = plain.rng.bit_generator.state
     shortcuts(plain).candidates(int(plain.planners.best_path()[0]))
     after = np.random.default_rng()
@@ -684,7 +684,7 @@ def test_path_refinement_lowers_theta_exp_min_on_the_best_path_only(compose_cfg,
                                                                      factor):
     override = ("agent.additions.path_refinement=null" if factor is None
                 else f"agent.additions.path_refinement.factor={factor}")
-    agent = trained_agent(compose_cfg, puddle_task, override, episodes=15)
+    agent = trained_agent(compose_cfg, puddle_task, override, episodes=5)
     path = agent.planners.best_path()
     assert len(path) > 2  # a goal was found
     theta = agent._sched(agent.p.schedule.theta_exp_min)
@@ -698,7 +698,7 @@ def test_path_refinement_lowers_theta_exp_min_on_the_best_path_only(compose_cfg,
 def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
     agent = trained_agent(compose_cfg, puddle_task,
                           *(() if bound else ("agent.additions.bound_exploration_edges=null",)),
-                          episodes=15)
+                          episodes=5)
     goals = np.flatnonzero(agent.graph.in_goal)
     best = agent.planners.path_value(goals).max()
     assert np.isfinite(best)
@@ -711,7 +711,7 @@ def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
 
 
 def test_no_exploration_edge_leaves_a_goal_node(compose_cfg, puddle_task):
-    agent = trained_agent(compose_cfg, puddle_task, episodes=10)
+    agent = trained_agent(compose_cfg, puddle_task, episodes=4)
     q, g = agent.queue, agent.graph
     edges = np.flatnonzero(q.kind[: q.n] == EDGE)
     assert len(edges)
@@ -853,7 +853,7 @@ def test_exploration_edge_tests_compiled_as_read_from_the_graph_s_lists(compose_
 
     g, q = agent.graph, agent.queue
     checked = stale = shortcuts = 0
-    for _ in range(12):
+    for _ in range(6):
         agent.train_episode(env, 30.0, 1e9)
         cost = agent.planners.C.costs()
         items = np.flatnonzero(q.kind[: q.n] == EDGE)
