@@ -403,6 +403,7 @@ def test_the_greedy_policy_from_the_graph_is_the_one_from_its_tables(compose_cfg
     np.testing.assert_array_equal(a.next_node, b.next_node)
 
 
+@pytest.mark.slow
 def test_shortcut_candidates_lie_between_a_path_node_and_its_chord(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.additions.shortcuts.candidates=2",
                           "agent.additions.shortcuts.new_states=false",
@@ -535,6 +536,7 @@ def test_goal_chords_run_to_the_goal_state_in_the_box_on_a_straight_final_leg(pu
     np.testing.assert_array_equal(sc.candidates(0), off.candidates(0))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("region", ["triangle", "segment_or_triangle",
                                     "segment_or_triangle_sides"])
 def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg, puddle_task,
@@ -559,6 +561,7 @@ def test_triangle_shortcuts_are_new_states_inside_the_path_triangle(compose_cfg,
     assert found
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("final", ["${controller.delta}", "0.02", "null"])
 def test_shortcuts_refine_to_their_final_spacing_once_the_schedules_end(
         compose_cfg, puddle_task, final):
@@ -575,6 +578,7 @@ def test_shortcuts_refine_to_their_final_spacing_once_the_schedules_end(
         assert shortcuts(agent).spacing == spacing
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("when", ["never", "always", "final"])
 def test_goal_chords_start_when_the_switch_says(compose_cfg, puddle_task, when):
     """agent.additions.shortcuts.goal_chord: never, from the first episode, or from the
@@ -604,6 +608,7 @@ def test_a_goal_chord_that_is_not_one_of_its_values_is_refused(compose_cfg):
         assert got == new
 
 
+@pytest.mark.slow
 def test_shortcut_new_states_are_farther_than_delta_from_every_node(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task, "agent.additions.shortcuts.candidates=2",
                           "agent.additions.shortcuts.new_states=true",
@@ -670,6 +675,7 @@ def test_bound_edge_rewards_caps_a_snapped_arrival(compose_cfg, puddle_task, bou
     assert g.reward[e] == pytest.approx((-0.02 if bound else -0.015) / 2 - 0.025)
 
 
+@pytest.mark.slow
 def test_line_8_exempts_the_shortcut_candidates(compose_cfg, puddle_task):
     agent = trained_agent(compose_cfg, puddle_task,
                           "agent.additions.shortcuts.region=segment_or_triangle", episodes=3)
@@ -679,6 +685,7 @@ def test_line_8_exempts_the_shortcut_candidates(compose_cfg, puddle_task):
     assert agent.density_test(var, 2, x).tolist() == [False, True, True, True]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("factor", [None, 0.1])
 def test_path_refinement_lowers_theta_exp_min_on_the_best_path_only(compose_cfg, puddle_task,
                                                                      factor):
@@ -694,6 +701,7 @@ def test_path_refinement_lowers_theta_exp_min_on_the_best_path_only(compose_cfg,
     assert agent.theta_exp_min(int(path[1])) == pytest.approx(theta * (factor or 1.0))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bound", [True, False])
 def test_bound_exploration_edges_switch(compose_cfg, puddle_task, bound):
     agent = trained_agent(compose_cfg, puddle_task,
@@ -783,6 +791,7 @@ def test_with_every_addition_off_only_algorithm_1_runs(compose_cfg, puddle_task,
     check_planners(agent)  # V^exp now runs through goal nodes like V
 
 
+@pytest.mark.slow
 def test_additions_run_when_switched_on(compose_cfg, puddle_task):
     agent = train(switched_agent(compose_cfg, puddle_task), puddle_task)
     get = agent.additions.get

@@ -63,6 +63,7 @@ def build(compose_cfg, *overrides: str, seed: int = 0):
     return cfg, task, agent
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset, budget, bound", [
     ("ps_coarse", 30.0, 1.25), ("uniform_500", 30.0, 1.25), ("td", 100.0, 2.0)])
 def test_baseline_reaches_goal_on_easy_task(compose_cfg, preset, budget, bound):
@@ -439,6 +440,7 @@ CUBE_BOX_GOAL = Box(lo=np.array([0.7, 0.7, 0.7]), hi=np.ones(3))
 CUBE_PLANE_GOAL = HalfPlane(a=np.array([1.0, 0.0, 0.0]), b=0.5)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec, goal, budget", [
     (ps_params(cells_per_axis=6), CUBE_BOX_GOAL, 40.0),
     (uniform_params(n_nodes=300, radius=0.3), CUBE_BOX_GOAL, 40.0),

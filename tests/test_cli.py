@@ -47,6 +47,7 @@ def test_same_seed_identical_results(compose_cfg, tmp_path):
     assert not c.drop(columns="wall_time").equals(a.drop(columns="wall_time"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("agent", ["graph", "ps_coarse"])
 def test_evaluating_by_training_time_adds_rows_and_changes_no_learning(compose_cfg, tmp_path,
                                                                         agent):

@@ -172,6 +172,7 @@ def test_an_addition_added_since_a_run_counts_as_not_composed(finished, tmp_path
     assert not run_completed(copy, on)
 
 
+@pytest.mark.slow
 def test_a_resumed_sweep_after_a_new_addition_is_one_group_in_the_tables(finished, tmp_path):
     """A sweep resumed after an addition (not composed) was added keeps its old runs;
     `graphrl summary` and `plot` then group them with the new ones by the config as

@@ -39,6 +39,7 @@ app()
 """
 
 
+@pytest.mark.slow
 def test_without_ompl_one_error_line(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-c", MISSING_OMPL.format(out=out)],
