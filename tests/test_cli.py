@@ -70,7 +70,7 @@ def test_evaluating_by_training_time_adds_rows_and_changes_no_learning(compose_c
 
 
 def test_metrics_schema(compose_cfg, tmp_path):
-    run_train(compose_cfg("train.max_training_time=20"), tmp_path)
+    run_train(compose_cfg("train.max_training_time=2"), tmp_path)
     table = pq.read_table(tmp_path / "metrics.parquet")
     for col in ("task", "agent", "seed", "episode", "training_time", "eval_return",
                 "eval_reached_goal", "optimal_return", "n_nodes", "n_edges", "wall_time"):

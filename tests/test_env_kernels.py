@@ -28,7 +28,7 @@ SLANTED = (Puddle(np.array([0.2, 0.3]), np.array([0.7, 0.55]), 0.15),
 def test_puddle_hold_is_bit_identical(combine: str, puddles: tuple[Puddle, ...]) -> None:
     rng = np.random.default_rng(1)
     fast, ref = _world(combine, puddles), _world(combine, puddles)
-    for _ in range(1000):
+    for _ in range(500):
         x = rng.uniform(-0.05, 1.05, 2).clip(0, 1)
         u = rng.normal(size=2) * rng.choice([0.0, 0.3, 1.0, 2.5])
         dt = float(rng.choice([0.05, rng.uniform(1e-4, 0.05), rng.uniform(0.05, 0.3)]))

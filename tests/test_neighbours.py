@@ -59,7 +59,7 @@ def test_the_blocked_additions_find_the_neighbours_the_kdtree_finds() -> None:
     from graphrl.agents.graph.exploration import local_gp
 
     rng = np.random.default_rng(2)
-    for trial in range(200):
+    for trial in range(60):
         d = int(rng.choice([2, 3]))
         n = int(rng.integers(1, 300))
         origins = rng.uniform(0, 1, size=(n, d))

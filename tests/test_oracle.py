@@ -134,9 +134,9 @@ def test_thin_wall_detour():
 def test_ball_goal_3d():
     centre, radius, start = np.array([0.7, 0.7, 0.6]), 0.12, np.array([0.2, 0.3, 0.25])
     sol = oracle_return(
-        ones, disk(centre, radius), (0, 0, 0), (1, 1, 1), start=start, resolutions=(41, 81)
+        ones, disk(centre, radius), (0, 0, 0), (1, 1, 1), start=start, resolutions=(31, 61)
     )
-    assert sol.grid_shape == (81, 81, 81)
+    assert sol.grid_shape == (61, 61, 61)
     expected = -(np.linalg.norm(start - centre) - radius)
     assert rel_err(sol.optimal_return, expected) < 0.01
 

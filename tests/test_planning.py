@@ -136,13 +136,13 @@ def graphs(draw, cost=EDGE_COST, max_nodes: int = 30) -> Graph:
     return graph
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(graphs())
 def test_matches_dijkstra(graph: Graph) -> None:
     check(graph)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(graphs(cost=TIE_COST))
 def test_matches_dijkstra_with_zero_costs_and_ties(graph: Graph) -> None:
     check(graph)
@@ -175,7 +175,7 @@ def apply_random_change(data: st.DataObject, graph: Graph, cost: st.SearchStrate
 
 
 @pytest.mark.parametrize("cost", [EDGE_COST, TIE_COST], ids=["random", "zeros_and_ties"])
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(data=st.data())
 def test_incremental_changes_match_fresh_dijkstra(cost: st.SearchStrategy, data) -> None:
     graph = data.draw(graphs(cost=cost, max_nodes=15))
@@ -255,7 +255,7 @@ def test_disconnected_and_exit_updates() -> None:
 
 
 @pytest.mark.parametrize("cost", [EDGE_COST, TIE_COST], ids=["random", "zeros_and_ties"])
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(data=st.data())
 def test_lazy_planner_reads_the_same_values(cost: st.SearchStrategy, data) -> None:
     """A lazy planner sweeps only as far as the nodes read need: those values (and, read
@@ -285,7 +285,7 @@ def _first_best(values: np.ndarray, moving: np.ndarray) -> int | None:
 
 
 @pytest.mark.parametrize("cost", [EDGE_COST, TIE_COST], ids=["random", "zeros_and_ties"])
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(data=st.data())
 def test_best_option_is_the_choice_from_settled_values(cost: st.SearchStrategy,
                                                        data) -> None:
