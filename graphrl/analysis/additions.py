@@ -165,8 +165,9 @@ def _effect(abl: Experiment | None, entry: str) -> str:
         e = paired_effect(paired(abl, entry, "none", task))
         if not e["n"]:
             continue
+        same = f", the same on {e['same']}" if e["same"] else ""
         parts.append(f"{TASK_NAMES.get(task, task)} {e['median']:+.2f} [{e['lo']:+.2f}, "
-                     f"{e['hi']:+.2f}], worse on {e['worse']}/{e['n']}")
+                     f"{e['hi']:+.2f}], worse on {e['worse']}/{e['n']}{same}")
     return "; ".join(parts) or f"not run (no `{entry}` runs)"
 
 

@@ -472,7 +472,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
                           _worst(exp, task)]
         images = curves(ctx, near, "near_optimal", f"graph against graph_paper ({_scope(near)})",
                         statistic="median")
-        parts.append(_images(images[-1:]))
+        parts.append(_images(images))
 
     eps = ctx.experiment("graph_paper_epsilon", seeds=None)
     parts.append("## Algorithm 1 as written: the choice of ε (`experiment=graph_paper_epsilon`)")
