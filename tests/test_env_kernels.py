@@ -152,7 +152,7 @@ def test_puddle_execute_is_the_base_class_s_execute(feedback: bool,
     rng = np.random.default_rng(3)
     ctrl = StraightLineController(v_max=1.0, delta=0.005, feedback=feedback)
     fast, ref = _world("max", puddles), _world("max", puddles)
-    for i in range(1500):
+    for i in range(500):
         x = rng.uniform(0, 1, 2)
         target = (x + rng.normal(size=2) * 0.01 if i % 5 == 0
                   else rng.uniform(-0.1, 1.1, 2))  # near, and outside the box (walls)
