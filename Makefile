@@ -21,13 +21,21 @@ install: $(STAMP)
 run: install
 	$(BIN)/graphrl train task=puddle
 
-# the tests on every core (pytest-xdist); TEST_JOBS=0 runs them in this process
+# The tests on every core (pytest-xdist); TEST_JOBS=0 runs them in this process. `test` is
+# every test (CI's); `test-fast` leaves out those marked slow (end-to-end runs and agents
+# trained for many episodes, sweeps, oracle optimisations, console-script runs): the units,
+# the config and CLI checks and the error cases, 70 s of CPU in one process. pytest may
+# write bytecode here even where PYTHONDONTWRITEBYTECODE is set: it keeps its rewritten
+# test modules (and those of the packages that bring pytest plugins, hydra and
+# hypothesis) as bytecode, which every run would otherwise rewrite and compile again
+# (about 4 s of a run's start)
 TEST_JOBS ?= auto
+PYTEST := env -u PYTHONDONTWRITEBYTECODE $(BIN)/python -m pytest -q
 test: install
-	$(BIN)/python -m pytest -q -n $(TEST_JOBS)
+	$(PYTEST) -n $(TEST_JOBS)
 
 test-fast: install
-	$(BIN)/python -m pytest -q -n $(TEST_JOBS) -m "not slow"
+	$(PYTEST) -n $(TEST_JOBS) -m "not slow"
 
 lint: install
 	$(BIN)/ruff check graphrl tests benchmarks
