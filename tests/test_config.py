@@ -11,6 +11,7 @@ import pytest
 from hydra.errors import ConfigCompositionException
 
 from graphrl.agents import AGENTS
+from graphrl.agents.graph.additions.params import AdditionsParams
 from graphrl.agents.graph.params import GraphAgentParams
 from graphrl.agents.graph.schedule import ExplorationSchedules, Schedule
 from graphrl.app.config import CONF_DIR, OracleConfig, SnapshotConfig, agent_params
@@ -28,6 +29,7 @@ def presets(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
 
 
+@pytest.mark.slow  # 40 compositions; the fast tier composes the defaults and error cases
 @pytest.mark.parametrize("group, name", [
     (group, name) for group in ("task", "agent", "controller", "variant", "experiment")
     for name in presets(group)])
@@ -69,8 +71,10 @@ def _schemas() -> set[type]:
 
 # Defaults that are not tuned values, so they cannot drift from a preset: which registry
 # entry a dataclass is, the keys of the other kinds of goal, and the interpolation of a
-# schedule (every preset interpolates exponentially).
-STRUCTURAL_DEFAULTS = {"kind", "a", "b", "lo", "hi", "center", "radius"}
+# schedule (every preset interpolates exponentially); and the graph agent's additions,
+# each absent (None) unless a preset composes it: absent is the paper.
+STRUCTURAL_DEFAULTS = {"kind", "a", "b", "lo", "hi", "center", "radius", "additions",
+                       *AdditionsParams.__dataclass_fields__}
 
 
 def test_no_code_default_can_differ_from_the_yaml():
@@ -81,7 +85,9 @@ def test_no_code_default_can_differ_from_the_yaml():
             if not has_default:
                 continue
             assert f.name in STRUCTURAL_DEFAULTS, f"{cls.__name__}.{f.name} has a code default"
-            assert f.name == "kind" or f.default is None, f"{cls.__name__}.{f.name}"
+            assert f.name == "kind" or f.default is None or (
+                f.name == "additions" and f.default_factory() == AdditionsParams()), \
+                f"{cls.__name__}.{f.name}"
 
 
 def test_graph_preset_matches_its_yaml_values(compose_cfg):

@@ -115,7 +115,8 @@ def test_short_arm_runs_from_the_gap_reach_the_goal(compose_cfg, monkeypatch, tm
     # optimised path passes here after 0.89 of its 1.33 s): a short run finds the rest.
     # Three seeds, two must get there: one seed's run is chaotic in the last bits of its
     # floats (the BLAS of the machine), and a start 0.22 s earlier on the route reached the
-    # goal in 1200 s on 4 of 6 seeds only, with first goals from 145 s to never. From here 6 of 6 did, five in 20-100 s
+    # goal in 1200 s on 4 of 6 seeds only, with first goals from 145 s to never. From
+    # here 6 of 6 did, five in 20-100 s
     from graphrl.app.main import run_train
 
     monkeypatch.setattr(oracle, "REFINE_SPACINGS", ())  # a quick oracle: its value is
