@@ -274,7 +274,10 @@ def fig3b_section(ctx: Context, name: str = "fig3b", title: str | None = None) -
                    f"{_scope(exp)})",
                    f"`experiment={name}`: `graph` deterministic, with 10 % velocity noise "
                    "(feedback controller, 10 evaluation rollouts) and with no V̂; every gap "
-                   "is to the deterministic optimum.", images,
+                   "is to the deterministic optimum. Evaluated every 5 episodes (Fig. 3(a) "
+                   "also every 10 s of training), so its times are read more coarsely: the "
+                   "deterministic row trains exactly as Fig. 3(a)'s `graph` (the same graphs, "
+                   "the same final gap), its first goal seen at a later evaluation.", images,
                    results_table(exp, names=FIG3B_NAMES),
                    results_table(exp, names=FIG3B_NAMES, short=True), optimum_line(exp),
                    cl.fig3b(exp), images[-1] if images else None)
