@@ -181,3 +181,22 @@ def test_the_additions_registry_covers_the_agent_and_the_ablation():
     assert set(registry.ADDITIONS) == {a.key.split(".")[0] for a in REMAINING}
     entries = {p.stem for p in (Path(CONF_DIR) / "ablation").glob("*.yaml")}
     assert entries - {"none", "paper", "epsilon"} == {e for a in REMAINING for e in a.entries}
+
+
+def test_where_an_addition_is_on_comes_from_the_composed_presets():
+    from graphrl.analysis.additions import REMAINING, on_in
+
+    rows = {a.key: a for a in REMAINING}
+    presets = {"graph": {"goal_bias": {}, "shortcuts": {"region": "segment_or_triangle_sides",
+                                                        "final_spacing": "${controller.delta}"},
+                         "path_refinement": {"factor": 0.1}},
+               "graph_arm": {"goal_bias": {}, "shortcuts": {"region": "segment",
+                                                            "final_spacing": None},
+                             "path_refinement": None},
+               "graph_paper": {"goal_bias": None, "shortcuts": None, "path_refinement": None}}
+    assert on_in(rows["goal_bias"], presets) == "graph, graph_arm"
+    assert on_in(rows["path_refinement"], presets) == "graph"
+    assert on_in(rows["shortcuts.region"], presets) == (
+        "graph: `segment_or_triangle_sides`; graph_arm: `segment`")
+    assert on_in(rows["shortcuts.final_spacing"], presets) == "graph: δ; graph_arm: off"
+    assert on_in(rows["goal_bias"], None) == rows["goal_bias"].on  # without the presets

@@ -22,7 +22,7 @@ class Addition:
     key: str       # under agent.additions
     what: str      # what it does
     paper: str     # the part of Algorithm 1 it changes
-    on: str        # the presets that compose it
+    on: str        # the presets that compose it (used when the presets cannot be composed)
     entries: tuple[str, ...] = ()  # experiment=ablation's entries that switch it off
     where: str = ""                # the code
 
@@ -50,7 +50,8 @@ REMAINING = (
     Addition("shortcuts.region", "`segment_or_triangle_sides`: where the segment to the chord "
              "has no new state, the candidate is drawn in the triangle p_i, p_{i+1}, p_{i+2}, "
              "half of the draws on its two path sides (entries: the segment only; the "
-             "triangle without its sides).", "(within shortcuts)",
+             "triangle without its sides; on the arm the triangle measured worse).",
+             "(within shortcuts)",
              "graph (graph_arm: `segment`)", ("no_shortcut_triangle", "no_shortcut_sides"),
              "additions/shortcuts.py"),
     Addition("shortcuts.detours", "A path edge whose observed reward fell short of r̂ gets a "
@@ -69,12 +70,14 @@ REMAINING = (
              "goal state, not to p_{i+2}.", "(within shortcuts)", "graph",
              ("no_shortcut_goal_chord",), "additions/shortcuts.py"),
     Addition("blocked_cones", "A move stopped dead rules out the candidates and untried edges "
-             "within `angle` (45°) of it from nodes within `radius` (0.05); with "
-             "`contact_angle`, a move stopped part way by contact also rules out the moves "
-             "from nearby nodes that would go past where it stopped.",
-             "lines 16-17: a blocked move only replaces its edge",
-             "graph, graph_arm (contact cones: graph_arm only)", ("no_blocked_cones",),
-             "additions/blocked.py"),
+             "within `angle` (45°) of it from nodes within `radius` (0.05): without it the "
+             "arm presses into the same obstacle from neighbouring nodes again and again.",
+             "lines 16-17: a blocked move only replaces its edge", "graph, graph_arm",
+             ("no_blocked_cones",), "additions/blocked.py"),
+    Addition("blocked_cones.contact_angle", "Contact cones: a move stopped part way by contact "
+             "also rules out, from the nodes near its start, the moves into its cone (this "
+             "half-angle) that would go past where it stopped; null: off.",
+             "(within blocked_cones)", "graph_arm (45°)", (), "additions/blocked.py"),
     Addition("blocked_variance", "A blocked move's target lowers var_σ around it, so the GP "
              "stops proposing candidates there.", "§4.2 var_σ", "graph, graph_arm",
              ("no_blocked_variance",), "additions/blocked.py"),
@@ -104,7 +107,8 @@ REMAINING = (
              "additions/bounds.py"),
     Addition("path_refinement", "At a node of the best path, line 8's θexp_min is `factor` "
              "(0.1) times lower: late in a run the path's neighbourhood is dense at β and "
-             "nearly every candidate there fails line 8.", "§4.2 and line 8",
+             "nearly every candidate there fails line 8 (on the arm it measured worse).",
+             "§4.2 and line 8",
              "graph (off in graph_arm: worse on the arm)", ("no_path_refinement",),
              "additions/path_refinement.py"),
 )
@@ -139,6 +143,35 @@ REMOVED = (
 )
 
 
+# the agent presets whose additions the table shows, as `graphrl train` composes them
+PRESETS = ("graph", "graph_arm", "graph_paper")
+Presets = dict[str, dict]  # preset -> its `agent.additions` (plain, unresolved)
+
+
+def _shown(value) -> str:
+    if value == "${controller.delta}":
+        return "δ"
+    if value is None:
+        return "off"
+    return f"`{str(value).lower() if isinstance(value, bool) else value}`"
+
+
+def on_in(addition: Addition, presets: Presets | None) -> str:
+    """Where the addition is on, read from the composed presets: the presets that compose
+    it, or for a key within one (`shortcuts.region`), its value in each preset that has the
+    addition. Without presets: the registry's own words."""
+    if not presets:
+        return addition.on
+    name, _, sub = addition.key.partition(".")
+    have = {p: (a.get(name) if isinstance(a, dict) else None) for p, a in presets.items()}
+    if not sub:
+        on = [p for p, v in have.items() if v is not None]
+        return ", ".join(on) if on else "none"
+    parts = [f"{p}: {_shown(v.get(sub))}" for p, v in have.items()
+             if isinstance(v, dict) and sub in v]
+    return "; ".join(parts) if parts else "none"
+
+
 def code_of(addition: Addition) -> str:
     """Where the addition lives: from the agent's registry of additions when it loads (so the
     column follows the code), else as written here."""
@@ -171,9 +204,10 @@ def _effect(abl: Experiment | None, entry: str) -> str:
     return "; ".join(parts) or f"not run (no `{entry}` runs)"
 
 
-def additions_block(abl: Experiment | None) -> str:
-    """The two tables of docs/additions.md: the additions that remain (with the ablation's
-    effect of switching each off) and those removed."""
+def additions_block(abl: Experiment | None, presets: Presets | None = None) -> str:
+    """The two tables of docs/additions.md: the additions that remain (where each is on,
+    read from the composed presets when given, and the ablation's effect of switching each
+    off) and those removed."""
     lines = ["| addition (`agent.additions.…`) | what it does | paper part it changes | on in | "
              "ablation: final gap without it minus with it, median [95 % CI] (points), seeds "
              "worse without it | code (`graphrl/agents/graph/`) |",
@@ -181,7 +215,8 @@ def additions_block(abl: Experiment | None) -> str:
     for a in REMAINING:
         effect = "; ".join(f"`{e}`: {_effect(abl, e)}" for e in a.entries) or \
             "no ablation entry"
-        lines.append(f"| `{a.key}` | {a.what} | {a.paper} | {a.on} | {effect} | {code_of(a)} |")
+        lines.append(f"| `{a.key}` | {a.what} | {a.paper} | {on_in(a, presets)} | {effect} | "
+                     f"{code_of(a)} |")
     lines += ["", "Removed (off in every preset, measured no better; their switches are gone):",
               "", "| removed | what it did | what it measured |", "|---|---|---|"]
     lines += [f"| `{r.key}` | {r.what} | {r.measured} |" for r in REMOVED]

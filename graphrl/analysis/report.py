@@ -69,6 +69,7 @@ class Context:
     draw: bool = True                # draw the figures (tests may skip them)
     repo: Path | None = None         # the git checkout (None: the one holding the runs)
     cache: Path | None = None        # where the optimal routes of Fig. 2 are kept
+    presets: Callable[[], dict] | None = None  # the agent presets' composed additions
     loaded: dict = field(default_factory=dict)
 
     def experiment(self, name: str, seeds=SEEDS, required: bool = False) -> Experiment | None:
@@ -531,7 +532,7 @@ def extras(ctx: Context, additions: Path | None) -> list[Path]:
     write_page(path, page)
     written = [path]
     if additions is not None:
-        write_block(additions, "additions", additions_block(abl))
+        write_block(additions, "additions", additions_block(abl, _presets(ctx)))
         written.append(additions)
     return written
 
@@ -567,6 +568,18 @@ def placement(ctx: Context, abl: Experiment) -> list[str]:
         out.append(pl.placement_markdown(pd.DataFrame(rows), pl.area_shares(
             route, built.cost_rate, p.lo, p.hi)).split("\n\nmedians over seeds")[0])
     return out
+
+
+def _presets(ctx: Context) -> dict | None:
+    """The presets' composed additions, or None (the registry's own words) if they fail."""
+    if ctx.presets is None:
+        return None
+    try:
+        return ctx.presets()
+    except Exception as err:  # noqa: BLE001 - the table falls back to the registry
+        ctx.note(f"warning: the agent presets could not be composed ({err}); the table's "
+                 "'on in' column is the registry's")
+        return None
 
 
 def _worst(exp: Experiment, task: str) -> str:

@@ -802,9 +802,28 @@ def report(
         cfg, meta = load_run(run_dir)
         return build_run_task(cfg, label=meta["task"])
 
+    def presets() -> dict:
+        """Each agent preset's `agent.additions` as `graphrl train` composes it."""
+        from hydra import compose, initialize_config_dir
+        from hydra.core.global_hydra import GlobalHydra
+        from omegaconf import OmegaConf
+
+        from graphrl.analysis.additions import PRESETS
+        from graphrl.app.main import CONF_DIR
+
+        GlobalHydra.instance().clear()
+        found = {}
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            for name in PRESETS:
+                task = ["task=arm3"] if name == "graph_arm" else []
+                cfg = compose("train", overrides=[*task, f"agent={name}"])
+                found[name] = OmegaConf.to_container(cfg.agent.get("additions") or {},
+                                                     resolve=False)
+        return found
+
     ctx = rp.Context(runs, out, normalise=upgraded_config, task_of=task_of,
                      warn=lambda message: typer.echo(message, err=True), draw=figures,
-                     cache=Path("outputs/.cache/route"))
+                     cache=Path("outputs/.cache/route"), presets=presets)
     target = None if (readme if page == "results" else additions) == "none" else Path(
         readme if page == "results" else additions)
     try:
