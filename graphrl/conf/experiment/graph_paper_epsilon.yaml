@@ -1,7 +1,7 @@
 # @package _global_
 # The sweep that chose graph_paper's ε (line 13's "e.g. ε-greedy"): ε in {0, 0.05, 0.1,
 # 0.2}, 5 seeds, on the maze and the classic world; picked by the median final gap
-# (docs/fig3_maze.md).   graphrl train -m experiment=graph_paper_epsilon
+# (docs/extras.md).   graphrl train -m experiment=graph_paper_epsilon
 defaults:
   - override /agent: graph_paper
 
