@@ -1,4 +1,4 @@
-"""Known-map planners (OMPL's RRT* and BIT*, issue 14): separate from the learning agents,
+"""Known-map planners (OMPL's RRT* and BIT*): separate from the learning agents,
 optional, and evaluated by the replay every agent's greedy policy gets."""
 
 from __future__ import annotations

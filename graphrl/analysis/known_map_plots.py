@@ -1,4 +1,4 @@
-"""Known-map planners against learning without a map (`graphrl known-map`, issue 14).
+"""Known-map planners against learning without a map (`graphrl known-map`).
 
 One panel per task: each planner's replayed return against planning wall time (median over
 seeds, with every seed's points), against two lines: the optimum (oracle) and the graph
