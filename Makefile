@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install run test test-fast lint bench seeds figures paper extras known-map-figure clean
+.PHONY: install run test test-fast lint bench seeds figures paper extras known-map-figure animation clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -125,6 +125,14 @@ known-map-figure: install
 	$(BIN)/graphrl known-map $(EXP)/known_map $(EXP)/fig3a/graph_s* \
 		$(EXP)/fig3a_classic/graph_s* $(EXP)/fig5/graph_arm_s* --out outputs/figures \
 		--title "Known-map planners (not learners) against the graph agent's final return"
+
+# docs/maze_graph.gif: the graph agent's graph growing on the maze (seed 0, the default
+# budget and snapshots), trained afresh into its own directory (about 20 s)
+ANIM_RUN := outputs/runs/maze_anim
+animation: install
+	rm -rf $(ANIM_RUN)
+	$(BIN)/graphrl train task=puddle_maze seed=0 progress=false hydra.run.dir=$(ANIM_RUN)
+	$(BIN)/graphrl animate $(ANIM_RUN) --out docs --name maze_graph
 
 clean:
 	rm -rf $(VENV) .pytest_cache

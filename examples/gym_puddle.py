@@ -72,9 +72,10 @@ def main() -> None:
 
     row = graphrl.gym.score(env, waypoint_policy(mean, v_max), seed=args.seed,
                             resolutions=tuple(args.oracle_grids or ()) or None)
-    print(f"greedy return {row['eval_return']:.4f}, goal "
-          f"{'reached' if row['eval_reached_goal'] else 'NOT reached'}; oracle optimum "
-          f"{row['optimal_return']:.4f}; gap {row['gap_percent']:.2f} %")
+    gap = "goal not reached" if row["gap_percent"] is None else \
+        f"goal reached; gap {row['gap_percent']:.2f} %"
+    print(f"greedy return {row['eval_return']:.4f}; oracle optimum "
+          f"{row['optimal_return']:.4f}; {gap}")
 
 
 if __name__ == "__main__":

@@ -16,11 +16,12 @@ import pyarrow.parquet as pq
 from graphrl.params import ConfigError
 
 
-def atomic_write(path: Path, write: Callable[[str], Any]) -> None:
+def atomic_write(path: Path, write: Callable[[str], Any], suffix: str = ".tmp") -> None:
     """`write(tmp)` into a temp file beside `path`, then renamed onto it: a reader sees the
-    old file or the whole new one, never a part."""
+    old file or the whole new one, never a part. `suffix` ends the temp file's name (for a
+    writer that takes the format from it)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
     os.close(fd)
     os.chmod(tmp, 0o644)  # mkstemp makes it private; results are meant to be shared
     try:

@@ -20,7 +20,11 @@ action is held; default the `straight` controller preset's `interval`) and `velo
   control interval (the last interval is shortened to end at `max_episode_time`);
 - reward: minus the cost integral over the interval (the same reward graphrl's agents get);
 - terminated: the state is in the goal; truncated: `max_episode_time` has elapsed;
-- info["duration"]: the seconds the step took; info["time"]: since the reset.
+- info["duration"]: the seconds the step took; info["time"]: since the reset;
+- render_mode="rgb_array": `render()` returns a 400x400x3 uint8 picture of the world (the
+  puddles by depth, or the arm's obstacles), the goal, the trajectory since the reset and
+  the agent (the arm: its links); "human": the same in a matplotlib window (where there is
+  a display; else the constructor says so in one line).
 
 The environment drives the hidden world only through graphrl's `EnvironmentInterface`
 (reset, execute, wait), like graphrl's own agents; a Gymnasium agent sees observations and
@@ -59,7 +63,7 @@ ENVIRONMENTS = {
     "graphrl/Arm3-v0": "arm3",
 }
 # keywords that are not task keys
-_OWN_KEYS = ("control_interval", "velocity_noise")
+_OWN_KEYS = ("control_interval", "velocity_noise", "render_mode")
 
 
 def _preset(group: str, name: str) -> dict[str, Any]:
@@ -97,9 +101,11 @@ def make_task(preset: str, **kwargs: Any) -> Task:
 class GraphrlEnv(gymnasium.Env):
     """A graphrl task as a Gymnasium environment (see the module's docstring)."""
 
-    metadata = {"render_modes": []}
+    # render_fps: the default control interval's (0.05 s); an instance says its own
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
 
-    def __init__(self, preset: str = "puddle", **kwargs: Any) -> None:
+    def __init__(self, preset: str = "puddle", render_mode: str | None = None,
+                 **kwargs: Any) -> None:
         task = make_task(preset, **kwargs)
         prior = task.prior
         make_world = task.make_world
@@ -119,6 +125,33 @@ class GraphrlEnv(gymnasium.Env):
         self._env: EnvironmentInterface | None = None
         self._state = self._start.copy()
         self._time = 0.0
+        self._trail = [self._state.copy()]  # the states since the reset, for pictures
+        # the modes it can render here: no window without a display (so check_env, which
+        # tries every mode, passes on a headless machine)
+        from graphrl.gym_render import has_display
+
+        modes = [m for m in self.metadata["render_modes"] if m != "human" or has_display()]
+        self.metadata = {"render_modes": modes, "render_fps": 1.0 / self.control_interval}
+        self._set_render_mode(render_mode, task)
+
+    def _set_render_mode(self, render_mode: str | None, task: Task) -> None:
+        """Pictures draw the hidden task (the puddles, the obstacles): presentation only,
+        the world is still stepped through EnvironmentInterface alone."""
+        self.render_mode, self._picture, self._window = render_mode, None, None
+        if render_mode is None:
+            return  # nothing is drawn, matplotlib not even imported
+        from graphrl import gym_render
+
+        if render_mode == "human" and not gym_render.has_display():
+            raise RuntimeError("render_mode='human' needs a display and there is none "
+                               "(DISPLAY and WAYLAND_DISPLAY are unset): use "
+                               "render_mode='rgb_array'")
+        if render_mode not in type(self).metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r} is not one of: "
+                             f"{', '.join(type(self).metadata['render_modes'])} (or None)")
+        self._picture = gym_render.WorldPicture(task)
+        if render_mode == "human":
+            self._window = gym_render.Window(self.metadata["render_fps"])
 
     def reset(self, *, seed: int | None = None,
               options: Mapping[str, Any] | None = None) -> tuple[np.ndarray, dict]:
@@ -127,6 +160,9 @@ class GraphrlEnv(gymnasium.Env):
             self._env = self._environment(self.np_random)  # the world's noise: np_random
         self._state = np.asarray(self._env.reset(), dtype=np.float64)
         self._time = 0.0
+        self._trail = [self._state.copy()]
+        if self.render_mode == "human":
+            self.render()
         return self._state.copy(), {}
 
     def clip(self, action: Any) -> np.ndarray:
@@ -158,7 +194,28 @@ class GraphrlEnv(gymnasium.Env):
         terminated = bool(self._in_goal(self._state))
         truncated = not terminated and self._time >= self.max_episode_time - 1e-12
         info = {"duration": float(tr.duration), "time": self._time}
+        self._trail.append(self._state.copy())
+        if self.render_mode == "human":
+            self.render()
         return self._state.copy(), float(tr.reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """rgb_array: an HxWx3 uint8 picture of the world, the trajectory since the reset
+        and the agent (the arm: its links); human: the same in a window."""
+        if self._picture is None:
+            gymnasium.logger.warn("render() without a render_mode: make the environment "
+                                  "with render_mode='rgb_array' or 'human'")
+            return None
+        rgb = self._picture.rgb(self._trail)
+        if self._window is not None:
+            self._window.show(rgb)
+            return None
+        return rgb
+
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
+        super().close()
 
 
 def _spec_of(env: gymnasium.Env) -> tuple[str, dict[str, Any]]:
@@ -206,11 +263,13 @@ def evaluate(env: gymnasium.Env, policy: Callable[[np.ndarray], Any], rollouts: 
 def score(env: gymnasium.Env, policy: Callable[[np.ndarray], Any], rollouts: int = 1,
           seed: int | None = None, **oracle_kwargs: Any) -> dict[str, Any]:
     """`evaluate` plus the oracle's `optimal_return` and the gap to it in % (graphrl's
-    `gap_percent`: how much worse than the optimum, in % of its magnitude)."""
+    `gap_percent`: how much worse than the optimum, in % of its magnitude); the gap is None
+    unless every rollout reached the goal (a return cut off by the time limit is none)."""
     row = evaluate(env, policy, rollouts, seed)
     best = optimal_return(env, **oracle_kwargs)
-    return row | {"optimal_return": best,
-                  "gap_percent": 100.0 * (best - row["eval_return"]) / abs(best)}
+    gap = (100.0 * (best - row["eval_return"]) / abs(best) if row["eval_reached_goal"]
+           else None)
+    return row | {"optimal_return": best, "gap_percent": gap}
 
 
 def register() -> None:

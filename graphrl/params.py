@@ -11,6 +11,7 @@ unknown, missing or out-of-range value (`agent.schedule.t_min.start=-1 ...`).
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import types
 import typing
@@ -111,7 +112,9 @@ def build(cls: type[T], values: Mapping[str, Any] | T, prefix: str = "") -> T:
     unknown = sorted(set(values) - set(fields))
     if unknown:
         key = f"{prefix}.{unknown[0]}" if prefix else unknown[0]
-        raise ConfigError("", f"{key} is not a key of {cls.__name__}: allowed are "
+        near = difflib.get_close_matches(unknown[0], list(fields), n=1, cutoff=0.6)
+        hint = f"did you mean {prefix + '.' if prefix else ''}{near[0]}? " if near else ""
+        raise ConfigError("", f"{key} is not a key of {cls.__name__}: {hint}allowed are "
                               f"{', '.join(fields)}")
     kwargs = {}
     for name in fields:

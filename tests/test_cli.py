@@ -110,7 +110,7 @@ def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path, seed):
     ("task.combine=mean", "task.combine='mean'"),  # not one of the choices
     ("task.start=[1.5,0.5]", "task.start=[1.5, 0.5]"),
     ("agent.epsilon=abc", "agent.epsilon=abc"),    # wrong type
-    ("task=nosuchtask", "task/nosuchtask"),
+    ("task=nosuchtask", "task=nosuchtask: no such preset in the config group 'task'"),
     # a key the selected agent does not read: PS has no exploration schedules
     ("agent=ps_fine schedule.t_min.start=99", "schedule.t_min.start"),
     ("agent=ps_fine agent.schedule.t_min.start=99", "agent.schedule"),
@@ -122,12 +122,12 @@ def test_train_cli_reaches_goal_and_evaluate_reproduces(tmp_path, seed):
      "agent.additions.shortcuts.region='circle' is not one of"),
     ("agent.additions.shortcuts.final_spacing=0",
      "agent.additions.shortcuts.final_spacing=0.0 is out of range"),
-    ("agent.additions.nosuch=1", "Key 'nosuch' not in 'AdditionsParamsSchema'"),
+    ("agent.additions.nosuch=1", "not a key of the config; agent.additions has: blocked_cones"),
     ("agent/additions=[nosuch]", "Could not load 'agent/additions/nosuch'"),
     # a key of an addition graph_paper does not compose
     ("agent=graph_paper agent.additions.shortcuts.candidates=2",
      "the addition 'shortcuts' is not composed in agent=graph_paper"),
-    ("agent.heuristic_weight=2", "Key 'heuristic_weight' not in 'GraphAgentParamsSchema'"),
+    ("agent.heuristic_weight=2", "agent.heuristic_weight is not a key of the config; agent has:"),
     ("agent.schedule.theta_exp_min.end=2", "agent.schedule.theta_exp_min.end=2.0 is out of range"),
 ])
 def test_bad_override_exits_2_with_one_line(tmp_path, monkeypatch, override, needle):
@@ -185,7 +185,7 @@ def test_multirun_sweep_end_to_end(tmp_path):
     seeds = {int(pd.read_parquet(r).seed.iloc[0]) for r in runs}
     assert seeds == {0, 1}
     table = graphrl("summary", str(sweep), cwd=tmp_path)
-    assert table.returncode == 0 and "median of 2" in table.stdout
+    assert table.returncode == 0 and "of 2 reached)" in table.stdout
 
 
 @pytest.mark.slow
@@ -220,3 +220,20 @@ def test_a_single_run_records_hydra_s_mode_as_hydra_does(tmp_path):
         assert list(hydra.overrides.hydra).count("hydra.mode=RUN") == 1
         assert (out / "metrics.parquet").exists() and (out / "run.json").exists()
         assert f"{out}: return" in done.stdout  # printed, and flushed before the exit
+
+
+def test_a_run_that_misses_the_goal_reports_no_gap(tmp_path):
+    """One second of training: the greedy path does not reach the goal. Its return is cut
+    off by the episode time, so no gap is printed or stored (run.json: null)."""
+    run_dir = tmp_path / "run"
+    proc = graphrl("train", "train.max_training_time=1", f"hydra.run.dir={run_dir}",
+                   *fast(tmp_path), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["reached_goal"] is False and meta["gap_percent"] is None
+    assert meta["final_return"] is not None  # the return is kept
+    last = proc.stdout.strip().splitlines()[-1]
+    assert f"{run_dir}: return " in last and ", goal not reached, " in last
+    assert "gap" not in last
+    ev = graphrl("evaluate", str(run_dir), cwd=tmp_path)
+    assert ev.returncode == 0 and "goal not reached" in ev.stdout and "gap" not in ev.stdout

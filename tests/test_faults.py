@@ -86,7 +86,7 @@ def test_seed_only_jobs_share_a_composition_but_match_a_fresh_one(tmp_path):
     from graphrl.app.cli import _task_cfg, precheck
     from graphrl.app.config import CONF_DIR, plain
 
-    jobs, _ = precheck("train", ["-m", "seed=0,3", f"hydra.sweep.dir={tmp_path / 's'}",
+    jobs, *_ = precheck("train", ["-m", "seed=0,3", f"hydra.sweep.dir={tmp_path / 's'}",
                                  *fast(tmp_path)])
     assert [j.out.name for j in jobs] == ["0_graph_s0", "1_graph_s3"]
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
@@ -271,7 +271,7 @@ def test_precheck_counts_completed_jobs_in_one_line(finished, tmp_path, capsys):
     _, run = finished
     sweep = tmp_path / "sweep"
     shutil.copytree(run, sweep / "0_graph_s0")
-    jobs, _ = precheck("train", ["-m", "seed=0,1", "train.max_training_time=20",
+    jobs, *_ = precheck("train", ["-m", "seed=0,1", "train.max_training_time=20",
                                  f"hydra.sweep.dir={sweep}",
                                  *fast(run.parent)])
     out = capsys.readouterr().out.strip().splitlines()
@@ -336,9 +336,9 @@ def test_summary_skips_interrupted_runs_unless_asked(tmp_path):
     warn = result.stderr.strip().splitlines()
     assert len(warn) == 1 and warn[0].startswith("warning: skipping unfinished run")
     assert "status interrupted at training time 10.0 s" in warn[0]
-    assert "median of 1" in result.stdout
+    assert "median (1 of 1 reached)" in result.stdout
     both = invoke("summary", str(tmp_path), "--include-unfinished")
-    assert both.exit_code == 0 and "median of 2" in both.stdout and not both.stderr
+    assert both.exit_code == 0 and "median (2 of 2 reached)" in both.stdout and not both.stderr
 
 
 # ---------- 5. broken files ----------
@@ -355,7 +355,7 @@ def test_broken_metrics_one_line_or_skipped_over_a_directory(tmp_path, content):
         metrics.write_bytes(content)
     one_error_line(invoke("summary", str(bad)), str(metrics))
     result = invoke("summary", str(tmp_path / "runs"))
-    assert result.exit_code == 0 and "median of 1" in result.stdout
+    assert result.exit_code == 0 and "median (1 of 1 reached)" in result.stdout
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("warning: skipping broken run")
     assert str(metrics) in lines[0] and str(good) not in lines[0]
@@ -420,7 +420,7 @@ def test_same_config_same_seed_counted_once_with_a_warning(tmp_path):
     write_run(tmp_path / "b", 0, [0, 10], [-20, -1.3])
     write_run(tmp_path / "c", 1, [0, 10], [-20, -1.4])
     result = invoke("summary", str(tmp_path))
-    assert result.exit_code == 0 and "median of 2" in result.stdout
+    assert result.exit_code == 0 and "median (2 of 2 reached)" in result.stdout
     warn = result.stderr.strip().splitlines()
     assert len(warn) == 1 and "repeats seed 0" in warn[0] and "counted once" in warn[0]
 
@@ -559,7 +559,7 @@ def test_failing_job_does_not_take_the_others_down(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_signal_during_a_run_keeps_metrics_and_exits_130(tmp_path, sig):
+def test_signal_during_a_run_keeps_metrics_and_exits_128_plus_signal(tmp_path, sig):
     run = tmp_path / "run"
     proc = subprocess.Popen([GRAPHRL, "train", "train.max_training_time=100000",
                              f"hydra.run.dir={run}", *fast(tmp_path)], cwd=tmp_path,
@@ -573,7 +573,7 @@ def test_signal_during_a_run_keeps_metrics_and_exits_130(tmp_path, sig):
     time.sleep(6)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
+    assert proc.returncode == 128 + sig, err  # 130 for SIGINT, 143 for SIGTERM
     lines = [x for x in err.splitlines() if not x.startswith("warning:")]
     assert len(lines) == 1 and lines[0].startswith(f"interrupted: {run}")
     meta = json.loads((run / "run.json").read_text())
@@ -593,7 +593,7 @@ def test_sigterm_to_a_sweep_reaches_its_jobs(tmp_path):
     time.sleep(8)
     p.send_signal(signal.SIGTERM)  # the launching process only
     _, err = p.communicate(timeout=120)
-    assert p.returncode == 130, err
+    assert p.returncode == 143, err
     assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted:")
     for job in ("0_graph_s0", "1_graph_s1"):
         meta = json.loads((sweep / job / "run.json").read_text())

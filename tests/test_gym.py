@@ -105,3 +105,53 @@ def test_example_agent_loop_runs_and_is_scored(tmp_path):
     assert proc.returncode == 0, proc.stderr
     last = proc.stdout.strip().splitlines()[-1]
     assert last.startswith("greedy return") and "oracle optimum -1.21" in last, last
+
+
+# ---- pictures (render_mode); only rgb_array in CI, on the Agg canvas
+
+
+@pytest.mark.parametrize("env_id", sorted(graphrl.gym.ENVIRONMENTS))
+def test_rgb_array_is_a_picture_that_follows_the_agent(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
+    assert graphrl.gym.GraphrlEnv.metadata["render_modes"] == ["human", "rgb_array"]
+    assert "rgb_array" in env.metadata["render_modes"]  # human only where a display is
+    assert env.metadata["render_fps"] == pytest.approx(20.0)  # 1 / the 0.05 s interval
+    env.reset(seed=0)
+    before = env.render()
+    assert before.dtype == np.uint8 and before.ndim == 3 and before.shape[2] == 3
+    assert before.shape[:2] == (400, 400) and before.std() > 0  # not a blank image
+    env.step(np.full(env.action_space.shape, env.unwrapped.v_max / 2))
+    after = env.render()
+    assert after.shape == before.shape and np.any(after != before)
+    env.reset()  # the trajectory starts again
+    np.testing.assert_array_equal(env.render(), before)
+    env.close()
+
+
+def test_check_env_passes_with_rgb_array():
+    env = gym.make("graphrl/PuddleMaze-v0", render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+
+
+def test_render_modes_refused_in_one_line(monkeypatch):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # gymnasium's own warning about the mode first
+        with pytest.raises(ValueError, match="render_mode='ansi' is not one of"):
+            gym.make("graphrl/PuddleWorld-v0", render_mode="ansi")
+    monkeypatch.setattr("sys.platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(RuntimeError, match="needs a display.*render_mode='rgb_array'"):
+        gym.make("graphrl/PuddleWorld-v0", render_mode="human")
+    assert gym.make("graphrl/PuddleWorld-v0").metadata["render_modes"] == ["rgb_array"]
+
+
+def test_no_render_mode_draws_nothing():
+    env = gym.make("graphrl/PuddleWorld-v0")
+    env.reset(seed=0)
+    assert env.unwrapped.render_mode is None and env.unwrapped._picture is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert env.unwrapped.render() is None

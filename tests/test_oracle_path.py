@@ -60,3 +60,23 @@ def test_segment_costs_integrate_the_cost_rate_and_flag_collisions():
     blocked = segment_costs(np.array([[0.3, 0.5]]), np.array([[0.7, 0.5]]), ones, wall, 1.0,
                             0.01)
     assert np.isinf(blocked[0])
+
+
+def test_segment_points_are_linspace_s_bit_for_bit():
+    """The points along the segments, computed at once, are every segment's
+    np.linspace(0, 1, k + 1) exactly: the refined paths (oracle, routes, gaps) do not move."""
+    from graphrl.oracle.path import _segment_points
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        a = rng.uniform(-3, 3, (int(rng.integers(1, 40)), int(rng.integers(2, 4))))
+        b = a + rng.normal(0, rng.choice([0.001, 0.05, 1.0]), a.shape)
+        resolution = float(rng.choice([0.001, 0.002, 0.01]))
+        pts, seg, step = _segment_points(a, b, resolution)
+        length = np.linalg.norm(b - a, axis=1)
+        n = np.maximum(1, np.ceil(length / resolution).astype(int))
+        frac = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in n])
+        want = np.repeat(np.arange(len(a)), n + 1)
+        np.testing.assert_array_equal(seg, want)
+        np.testing.assert_array_equal(pts, a[want] + frac[:, None] * (b - a)[want])
+        np.testing.assert_array_equal(step, length / n)

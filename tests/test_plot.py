@@ -26,12 +26,16 @@ def graphrl(*args: str, cwd: Path) -> subprocess.CompletedProcess:
                           timeout=120)
 
 
-def write_run(run_dir: Path, agent: str, seed: int, times, returns, wall: float) -> None:
+def write_run(run_dir: Path, agent: str, seed: int, times, returns, wall: float,
+              reached=None) -> None:
+    """A run's evaluations; an evaluation reaches the goal where its return is above -20,
+    unless `reached` says otherwise."""
+    reached = [r > -20 for r in returns] if reached is None else reached
     rows = [{"task": "puddle", "agent": agent, "seed": seed, "episode": 5 * i,
-             "training_time": float(t), "eval_return": float(r), "eval_reached_goal": r > -20,
+             "training_time": float(t), "eval_return": float(r), "eval_reached_goal": hit,
              "optimal_return": OPT, "n_nodes": 10 * (i + 1), "n_edges": 40 * (i + 1),
              "wall_time": wall * (i + 1) / len(times)}
-            for i, (t, r) in enumerate(zip(times, returns, strict=True))]
+            for i, (t, r, hit) in enumerate(zip(times, returns, reached, strict=True))]
     write_table(metrics_table(rows), run_dir / "metrics.parquet")
     (run_dir / "run.json").write_text(json.dumps({"wall_time": wall, "seed": seed}))
 
@@ -86,7 +90,13 @@ def test_plot_cli_writes_figures_and_tables(sweep, tmp_path):
 def test_plot_default_name_and_out(sweep, tmp_path):
     proc = graphrl("plot", str(sweep / "0_graph_s0"), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert (tmp_path / "outputs" / "figures" / "0_graph_s0.png").exists()
+    # next to its input: in the run's own figures/, nothing in the working directory
+    assert (sweep / "0_graph_s0" / "figures" / "0_graph_s0.png").exists()
+    assert not (tmp_path / "outputs").exists()
+    # several paths: figures/ in the directory that holds them all
+    both = graphrl("plot", str(sweep / "0_graph_s0"), str(sweep / "1_graph_s1"), cwd=tmp_path)
+    assert both.returncode == 0, both.stderr
+    assert (sweep / "figures" / "curves.png").exists()
 
 
 @pytest.mark.slow
@@ -192,7 +202,7 @@ def test_agent_summary_has_median_gap_ci_and_first_goal_time(sweep):
     assert s.loc["graph", "time_to_goal_median"] == pytest.approx(17.5)
     assert s.loc["graph", "n_found_goal"] == 2
     md = summary_markdown(s.reset_index())
-    assert "1.67 [0.83, 2.50]" in md and "17.5 (2/2)" in md and "| 2/2 |" in md
+    assert "1.67 [0.83, 2.50]" in md and "17.5 (2/2)" in md and "| 2 of 2 reached |" in md
 
 
 def test_bootstrap_is_scipys_and_one_seed_has_no_interval():
@@ -252,3 +262,103 @@ def test_the_arm_figure_reads_the_path_times_as_they_are_stored(tmp_path):
     np.testing.assert_array_equal(times, [0.0, 0.5, 0.75, 1.0])  # not summed once more
     np.testing.assert_array_equal(got_states, np.array(states))
     assert ret == pytest.approx(-1.5)
+
+
+@pytest.fixture
+def mixed(tmp_path) -> Path:
+    """graph: seeds 0 and 1 end at the goal, seed 2 ends missing it with a return cut off
+    above the optimum (a gap of -99 %: "better than optimal"), seed 3 with a timed-out
+    return (a gap of 1567 %); qlearn: no seed reaches the goal."""
+    root = tmp_path / "mixed"
+    write_run(root / "0_graph_s0", "graph", 0, [0, 10, 20], [-20, -1.3, -1.21], 5.0)
+    write_run(root / "1_graph_s1", "graph", 1, [0, 10, 20], [-20, -1.25, -1.23], 5.0)
+    write_run(root / "2_graph_s2", "graph", 2, [0, 10, 20], [-20, -1.3, -0.01], 5.0,
+              reached=[False, True, False])
+    write_run(root / "3_graph_s3", "graph", 3, [0, 10, 20], [-20, -1.4, -20], 5.0)
+    write_run(root / "4_qlearn_s0", "qlearn", 0, [0, 20], [-20, -0.02], 3.0,
+              reached=[False, False])
+    return root
+
+
+def test_a_missed_run_has_no_gap_and_the_medians_are_over_the_runs_at_the_goal(mixed):
+    from graphrl.analysis.summary import per_run
+
+    runs = collect_runs([mixed])
+    table = per_run(runs).set_index(["agent", "seed"])
+    assert np.isnan(table.loc[("graph", 2), "gap_percent"])  # not -99 %
+    assert np.isnan(table.loc[("graph", 3), "gap_percent"])  # not 1567 %
+    text = seed_table(runs)
+    for seed in (2, 3):
+        row = next(x for x in text.splitlines() if x.startswith(f"| puddle | graph | {seed} |"))
+        assert "| goal not reached |" in row
+    graph = next(x for x in text.splitlines() if x.startswith("| **puddle** | **graph"))
+    # return and gap: seeds 0 and 1 only (-1.21, -1.23: median -1.22, gap 1.67 %)
+    assert "median (2 of 4 reached) | -1.2200 | 1.67 |" in graph
+    qlearn = next(x for x in text.splitlines() if "**qlearn**" in x)
+    assert "median (0 of 1 reached) | — | goal not reached |" in qlearn
+    assert "-99" not in text and "1567" not in text and "1566" not in text
+
+
+def test_agent_summary_is_over_the_seeds_at_the_goal(mixed):
+    from graphrl.analysis.summary import agent_summary, summary_markdown
+
+    s = agent_summary(collect_runs([mixed])).set_index("agent")
+    assert s.loc["graph", "n_reached_goal"] == 2 and s.loc["graph", "n_seeds"] == 4
+    assert s.loc["graph", "final_return_mean"] == pytest.approx(-1.22)
+    assert s.loc["graph", "gap_percent_median"] == pytest.approx(100 * 0.02 / 1.2)
+    assert np.isnan(s.loc["qlearn", "final_return_mean"])
+    assert np.isnan(s.loc["qlearn", "gap_percent_median"])
+    md = summary_markdown(s.reset_index())
+    graph = next(x for x in md.splitlines() if x.startswith("| puddle | graph |"))
+    assert "| 2 of 4 reached | -1.2200 ± " in graph and "| 1.67 [" in graph
+    qlearn = next(x for x in md.splitlines() if x.startswith("| puddle | qlearn |"))
+    assert "| 0 of 1 reached | goal not reached | goal not reached | goal not reached |" in qlearn
+
+
+def test_curves_are_over_the_seeds_at_the_goal_with_their_count(mixed, tmp_path):
+    from graphrl.analysis.plots import agent_curves, write_figures
+
+    runs = collect_runs([mixed])
+    curves = {c["agent"]: c for c in agent_curves(runs)}
+    graph = curves["graph"]
+    at = {float(t): i for i, t in enumerate(graph["grid"])}
+    # at 0 s no seed is at the goal: no curve, and the count says so
+    assert np.isnan(graph["mean"][at[0.0]]) and graph["n_reached"][at[0.0]] == 0
+    # at 10 s all four are: their mean
+    assert graph["mean"][at[10.0]] == pytest.approx(np.mean([-1.3, -1.25, -1.3, -1.4]))
+    # at 20 s only seeds 0 and 1 are: the others' -0.01 and -20 are never averaged in
+    assert graph["mean"][at[20.0]] == pytest.approx(-1.22)
+    assert (graph["n_reached"][at[20.0]], graph["n_running"][at[20.0]]) == (2, 4)
+    assert np.all(np.isnan(curves["qlearn"]["mean"]))  # never at the goal: no curve at all
+    written = write_figures(runs, tmp_path / "figs", "m")
+    assert all(p.stat().st_size > 1000 for p in written)
+
+
+def test_run_json_and_the_final_line_of_a_missed_run_have_no_gap():
+    from graphrl.app.run import TrainSummary
+
+    missed = TrainSummary(Path("r"), -0.01, -1.2, False, 10, 1.0, 1, 1.0)
+    assert missed.gap_percent is None
+    assert missed.outcome() == "return -0.0100 (optimum -1.2000), goal not reached"
+    hit = TrainSummary(Path("r"), -1.212, -1.2, True, 10, 1.0, 1, 1.0)
+    assert hit.outcome() == "return -1.2120 (optimum -1.2000, gap 1.00 %), goal reached"
+
+
+def test_known_map_rows_are_over_the_seeds_whose_path_reaches_the_goal():
+    from graphrl.analysis.known_map_plots import known_map_markdown
+    from graphrl.planners_known_map import KNOWN_MAP
+
+    planner = f"ompl_rrtstar ({KNOWN_MAP})"
+    rows = [{"task": "puddle", "agent": planner, "seed": s, "episode": 1,
+             "training_time": 1.0, "eval_return": r, "eval_reached_goal": hit,
+             "optimal_return": OPT, "run_dir": f"p{s}"}
+            for s, (r, hit) in enumerate([(-1.212, True), (-1.224, True), (-0.3, False)])]
+    rows += [{"task": "puddle", "agent": "graph", "seed": 0, "episode": 5,
+              "training_time": 900.0, "eval_return": -20.0, "eval_reached_goal": False,
+              "optimal_return": OPT, "run_dir": "g0"}]
+    md = known_map_markdown(pd.DataFrame(rows))
+    row = next(x for x in md.splitlines() if planner in x)
+    # seeds 0 and 1: median -1.218, gap 1.50 %; seed 2's -0.3 (cut off) is not in it
+    assert "| 2 of 3 reached | -1.2180 | 1.50 |" in row
+    learner = next(x for x in md.splitlines() if "learns without the map" in x)
+    assert "| 0 of 1 reached | — | goal not reached |" in learner

@@ -22,12 +22,12 @@ FLOATS = {"cpu": "Test CPU 9000", "numpy": "9.9.9", "scipy": "1.0", "numba": "0.
 
 
 def write_run(run_dir: Path, task: str, agent: str, seed: int, gaps: list[float],
-              nodes: int = 100, dt: float = 10.0) -> None:
+              nodes: int = 100, dt: float = 10.0, missed: float = -20.0) -> None:
     """A completed run whose evaluations have these gaps (%) at dt, 2 dt, ...; a gap of
-    None is an evaluation that did not reach the goal (return -20)."""
+    None is an evaluation that did not reach the goal (return `missed`)."""
     rows = []
     for i, g in enumerate(gaps):
-        ret = -20.0 if g is None else OPT * (1 + g / 100)
+        ret = missed if g is None else OPT * (1 + g / 100)
         rows.append({"task": task, "agent": agent, "seed": seed, "episode": 5 * i,
                      "training_time": dt * (i + 1), "eval_return": ret,
                      "eval_reached_goal": g is not None, "optimal_return": OPT,
@@ -85,7 +85,10 @@ def test_results_page_stamps_table_claims_and_readme_block(experiments, tmp_path
     for title in ("Figure 2", "Figure 3(a)", "Figure 3(b)", "Figure 4", "Figure 5"):
         assert f"## {title}" in page
     assert page.count("| " + " | ".join(TABLE_HEAD) + " |") == 5
-    assert "| `graph` | 3 | 1.10 [1.00, 1.20] | 3/3 |" in page  # median and CI of 1.0-1.2 %
+    # median and CI of 1.0-1.2 %, over the 3 of 3 seeds that reach the goal
+    assert "| `graph` | 3 | 3 of 3 reached | 1.10 [1.00, 1.20] |" in page
+    # no TD seed reaches the goal: no gap, and no number in its place
+    assert "| `td` | 3 | 0 of 3 reached | goal not reached |" in page
     assert "The refined graph contains about 730 nodes" in page
     assert "cannot reach the same performance" in page
     assert "ultimately reaches the same performance level" in page
@@ -104,6 +107,28 @@ def test_results_page_stamps_table_claims_and_readme_block(experiments, tmp_path
     text = readme.read_text()
     assert "old table" not in text and text.startswith("# Title") and "## Kept" in text
     assert "### Figure 3(a)" in text and "docs/results.md" in text
+
+
+def test_a_run_that_misses_the_goal_has_no_gap_and_is_not_in_the_median(experiments,
+                                                                         tmp_path):
+    """Seed 2 of `graph` ends with a policy that misses the goal: once with the return of a
+    timed-out path (gap 900 %), once with a return cut off above the optimum (a gap of
+    -99.5 %, "better than optimal"). Neither is a gap: the median is over seeds 0 and 1."""
+    for ret in (-20.0, -0.01):
+        write_run(experiments / "fig3a" / "graph_s2", "puddle_maze", "graph", 2,
+                  [None, 8.2, 3.2, None], 700, missed=ret)
+        docs = tmp_path / f"docs{ret}"
+        result = invoke("results", "--runs", str(experiments), "--out", str(docs),
+                        "--readme", "none", "--no-figures")
+        assert result.exit_code == 0, result.output
+        page = (docs / "results.md").read_text()
+        page = page[page.index("## Figure 3(a)"):page.index("## Figure 3(b)")]
+        row = next(x for x in page.splitlines() if x.startswith("| `graph` |"))
+        # seeds 0 and 1: 1.0 and 1.1 %
+        assert row.startswith("| `graph` | 3 | 2 of 3 reached | 1.05 [1.00, 1.10] |"), row
+        assert "900.00" not in page and "99.50" not in page
+        line = next(x for x in page.splitlines() if "slightly outperforms" in x)
+        assert "(2 of 3 reached)" in line
 
 
 def test_a_missing_run_directory_is_one_line_and_exit_2(experiments, tmp_path):
@@ -200,3 +225,35 @@ def test_where_an_addition_is_on_comes_from_the_composed_presets():
         "graph: `segment_or_triangle_sides`; graph_arm: `segment`")
     assert on_in(rows["shortcuts.final_spacing"], presets) == "graph: δ; graph_arm: off"
     assert on_in(rows["goal_bias"], None) == rows["goal_bias"].on  # without the presets
+
+
+def test_a_seed_that_misses_the_goal_is_worse_in_a_pair_never_a_gap():
+    import numpy as np
+    import pandas as pd
+
+    from graphrl.analysis.experiments import paired_effect
+
+    nan = float("nan")
+    pairs = pd.DataFrame({"gap": [1.0, 2.0, nan, 1.0, nan],
+                          "base": [0.5, 2.5, 1.0, nan, nan]}, index=range(5))
+    e = paired_effect(pairs)
+    # the median change is over seeds 0 and 1 (+0.5, -0.5), both reaching the goal
+    assert e["n"] == 5 and e["n_both"] == 2 and e["median"] == 0.0
+    # better: seed 1, and seed 3 (reaches where the base misses); worse: seed 0, and seed 2
+    assert (e["better"], e["same"], e["worse"], e["neither"]) == (2, 0, 2, 1)
+    none = paired_effect(pairs.iloc[2:])
+    assert none["n_both"] == 0 and np.isnan(none["median"])
+
+
+def test_a_curve_never_settles_while_a_seed_misses_the_goal():
+    import numpy as np
+
+    from graphrl.analysis.experiments import settling_time
+
+    t = np.array([0.0, 10.0, 20.0, 30.0])
+    assert settling_time(t, np.array([9.0, 2.0, 2.1, 2.0])) == 10.0
+    # at 10 s one seed misses the goal: settled only from 20 s
+    assert settling_time(t, np.array([9.0, 2.0, 2.1, 2.0]),
+                         np.array([False, False, True, True])) == 20.0
+    # no gap at the end (no seed at the goal): never
+    assert settling_time(t, np.array([9.0, 2.0, 2.1, np.nan])) == float("inf")

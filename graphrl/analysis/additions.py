@@ -199,8 +199,14 @@ def _effect(abl: Experiment | None, entry: str) -> str:
         if not e["n"]:
             continue
         same = f", the same on {e['same']}" if e["same"] else ""
-        parts.append(f"{TASK_NAMES.get(task, task)} {e['median']:+.2f} [{e['lo']:+.2f}, "
-                     f"{e['hi']:+.2f}], worse on {e['worse']}/{e['n']}{same}")
+        # the change is over the seeds on which both reach the goal; a seed missing it
+        # counts as worse (or better) below, never as a gap
+        change = (f"{e['median']:+.2f} [{e['lo']:+.2f}, {e['hi']:+.2f}]" if e["n_both"]
+                  else "no seed on which both reach the goal")
+        if e["n_both"] and e["n_both"] < e["n"]:
+            change += f" over the {e['n_both']} seeds both reach the goal"
+        parts.append(f"{TASK_NAMES.get(task, task)} {change}, worse on "
+                     f"{e['worse']}/{e['n']}{same}")
     return "; ".join(parts) or f"not run (no `{entry}` runs)"
 
 

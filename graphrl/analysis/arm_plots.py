@@ -35,38 +35,74 @@ def along(states: np.ndarray, times: np.ndarray, every: float) -> np.ndarray:
     return np.column_stack([np.interp(grid, times, states[:, k]) for k in range(states.shape[1])])
 
 
-def arm_figure(task, run_dir: Path, title: str | None = None, every: float = 0.1) -> Figure:
-    world = task.make_world(np.random.default_rng(0))
-    states, times, ret = path_states(run_dir, task.prior.dim)
-    poses = along(states, times, every)
-    fig = Figure(figsize=(7.0, 3.2), layout="constrained")
-    ax, ax_com = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
+def draw_arm_world(ax, world, goal) -> None:
+    """The obstacles and the goal disk (of the tip) in the workspace."""
     for k, (lo, hi) in enumerate(zip(world.obstacles.lo, world.obstacles.hi, strict=True)):
         ax.add_patch(Rectangle(lo, *(hi - lo), color="0.55",
                                label="obstacles" if k == 0 else None))
-    goal = task.prior.goal
     ax.add_patch(Circle(goal.center, goal.radius, color=GOAL, alpha=0.5, linewidth=0,
                         label="goal disk (tip)"))
+
+
+def draw_arm_motion(ax, states: np.ndarray, times: np.ndarray, body,
+                    every: float = 0.1) -> None:
+    """The arm every `every` seconds along a path (grey, darker later), its start and end
+    poses, the tip's path and the base."""
+    poses = along(states, times, every) if len(states) > 1 else states
     shades = np.linspace(0.25, 0.9, len(poses))
     for k, (q, shade) in enumerate(zip(poses, shades, strict=True)):
-        p = joint_positions(q, world.body)
+        p = joint_positions(q, body)
         ax.plot(p[:, 0], p[:, 1], "-", color=(0.35, 0.35, 0.35, shade), linewidth=0.8,
                 label=f"arm every {every:g} s" if k == 0 else None)
-    p = joint_positions(states[0], world.body)
+    p = joint_positions(states[0], body)
     ax.plot(p[:, 0], p[:, 1], "-o", color=START, linewidth=2.0, markersize=2.5,
             label="start")
-    p = joint_positions(states[-1], world.body)
+    p = joint_positions(states[-1], body)
     ax.plot(p[:, 0], p[:, 1], "-o", color=END, linewidth=2.0, markersize=2.5,
             label="end")
-    tip = joint_positions(along(states, times, 0.01), world.body)[:, -1]
+    fine = along(states, times, 0.01) if len(states) > 1 else states
+    tip = joint_positions(fine, body)[:, -1]
     ax.plot(tip[:, 0], tip[:, 1], color=TIP, linewidth=0.8, label="tip path")
     ax.plot(0, 0, "ks", markersize=5, label="base (shoulder)")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    reach = world.body.reach
+
+
+def draw_node_tips(ax, nodes, body, norm=None):
+    """Where each graph node puts the tip, coloured by the node's value (behind the arm);
+    the scatter, for a colour bar."""
+    from graphrl.analysis.graph_plots import VALUES, value_norm
+
+    q = nodes[[c for c in nodes.columns if c[:1] == "x"]].to_numpy()
+    tips = joint_positions(q, body)[:, -1]
+    values = nodes["value"].to_numpy()
+    return ax.scatter(tips[:, 0], tips[:, 1], c=values, cmap=VALUES, s=2, linewidths=0,
+                      norm=value_norm(values) if norm is None else norm, zorder=1,
+                      label="graph nodes (tip)")
+
+
+def workspace_frame(ax, body) -> None:
+    reach = body.reach
     ax.set_xlim(-reach, reach)
     ax.set_ylim(-0.6, reach)
     ax.set_aspect("equal")
+
+
+def arm_figure(task, run_dir: Path, title: str | None = None, every: float = 0.1,
+               nodes: bool = False) -> Figure:
+    """Fig. 4: the greedy motion over the obstacles, and its centre of mass; with `nodes`
+    also the graph's nodes (their tips, coloured by value) behind the arm."""
+    world = task.make_world(np.random.default_rng(0))
+    states, times, ret = path_states(run_dir, task.prior.dim)
+    fig = Figure(figsize=(7.0, 3.2), layout="constrained")
+    ax, ax_com = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
+    draw_arm_world(ax, world, task.prior.goal)
+    table = Path(run_dir) / "graph_nodes.parquet"
+    if nodes and table.exists():
+        sc = draw_node_tips(ax, pq.read_table(table).to_pandas(), world.body)
+        fig.colorbar(sc, ax=ax, shrink=0.8, pad=0.01, label="node value (learned)")
+    draw_arm_motion(ax, states, times, world.body, every)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    workspace_frame(ax, world.body)
     ax.legend(loc="lower left", fontsize=6, frameon=False, ncol=2)
     ax.set_title(f"learned motion: {times[-1]:.2f} s, return {ret:.3f}")
 

@@ -29,10 +29,12 @@ from graphrl.analysis.experiments import (
     SETTLE_SHARE,
     Experiment,
     final_gap,
+    reached,
     settling,
     time_to,
 )
-from graphrl.analysis.pages import Claim, fmt_gap, fmt_time, not_evaluated
+from graphrl.analysis.pages import Claim, fmt_gap, fmt_time, k_of_n, not_evaluated
+from graphrl.analysis.results import gap_text
 
 REASONABLE = 10.0      # % gap: "reasonable performance"
 ALMOST_OPTIMAL = 2.0   # % gap: "almost optimal"
@@ -43,8 +45,9 @@ QUICK = 1.5            # "still converges quickly": settles within 1.5x the dete
 IN_ZONE = 0.95         # the centre of mass in the neutral zone for at least this share of time
 GRAZE = 0.005          # depth into a puddle that still counts as its edge: the controller's δ
 PASSAGE = 5.0          # % gap: the best route around the obstacles is >= 5 % worse (tasks.md)
-SETTLE = (f"settles: the median gap over the seeds stays within max({SETTLE_POINTS:g} "
-          f"point, {100 * SETTLE_SHARE:g} % of it) of its final value from then on")
+SETTLE = (f"settles: from then on every seed's greedy policy reaches the goal and the median "
+          f"gap over the seeds stays within max({SETTLE_POINTS:g} point, "
+          f"{100 * SETTLE_SHARE:g} % of it) of its final value")
 
 
 def prefixed(exp: Experiment, prefix: str, task: str | None = None) -> list[str]:
@@ -52,7 +55,21 @@ def prefixed(exp: Experiment, prefix: str, task: str | None = None) -> list[str]
 
 
 def _gap(exp: Experiment, label: str, task: str | None = None) -> str:
-    return f"`{label}` {fmt_gap(*final_gap(exp, label, task))} %"
+    """`label` median gap [CI] % (k of n reached): the gap is over those k seeds only."""
+    g = fmt_gap(*final_gap(exp, label, task))
+    return f"`{label}` {g}{'' if g[0].isalpha() else ' %'} ({k_of_n(*reached(exp, label, task))})"
+
+
+def _gap_key(exp: Experiment, label: str, task: str | None, at: int = 0) -> float:
+    """A final-gap statistic for ranking: a label none of whose seeds reaches the goal
+    ranks behind every label that has a gap."""
+    g = final_gap(exp, label, task)[at]
+    return float("inf") if math.isnan(g) else g
+
+
+def _all_reach(exp: Experiment, label: str, task: str | None) -> bool:
+    k, n = reached(exp, label, task)
+    return k == n
 
 
 def _missing(exp: Experiment, labels: list[str], task: str | None) -> list[str]:
@@ -79,15 +96,19 @@ def fig3a(exp: Experiment, task: str | None = None, graph: str = "graph") -> lis
 
     others = [x for x in exp.labels(task) if x != graph]
     text = "The best found policy slightly outperforms all other methods"
-    crit = "the graph agent's median final gap is the lowest of all methods"
+    crit = ("the graph agent's median final gap (over its seeds reaching the goal) is the "
+            "lowest of all methods, and no method's final policy reaches the goal on more "
+            "seeds")
     if _missing(exp, [graph], task) or not others:
         claims.append(not_evaluated(text, crit, "no graph runs or nothing to compare"))
     else:
-        g = final_gap(exp, graph, task)[0]
-        best_other = min(others, key=lambda x: final_gap(exp, x, task)[0])
+        g = _gap_key(exp, graph, task)
+        best_other = min(others, key=lambda x: _gap_key(exp, x, task))
+        most = max(reached(exp, x, task)[0] for x in others)
         claims.append(Claim(text, crit, f"{_gap(exp, graph, task)}; best other: "
                             f"{_gap(exp, best_other, task)}",
-                            g < final_gap(exp, best_other, task)[0]))
+                            g < _gap_key(exp, best_other, task)
+                            and reached(exp, graph, task)[0] >= most))
 
     text = "The refined graph contains about 730 nodes"
     lo, hi = PAPER_NODES * (1 - ABOUT), PAPER_NODES * (1 + ABOUT)
@@ -122,7 +143,9 @@ def fig3a(exp: Experiment, task: str | None = None, graph: str = "graph") -> lis
     text = ("... but it converges to a suboptimal policy (due to the uniform sampling) or "
             "needs longer to optimise it")
     crit = ("for every uniform graph: its median final gap's 95 % CI lies above the graph "
-            "agent's, or its median time to within 5 % is later than the graph agent's")
+            "agent's (every graph seed reaching the goal; a uniform graph whose final policy "
+            "misses the goal on some seed is suboptimal there), or its median time to within "
+            "5 % is later than the graph agent's")
     if _missing(exp, [graph], task) or not uniform:
         claims.append(not_evaluated(text, crit, "no graph or uniform runs"))
     else:
@@ -131,10 +154,12 @@ def fig3a(exp: Experiment, task: str | None = None, graph: str = "graph") -> lis
         for x in uniform:
             u = final_gap(exp, x, task)
             slower = time_to(exp, x, 5.0, task) > time_to(exp, graph, 5.0, task)
-            ok.append(u[1] > g[2] or slower)
-            parts.append(f"`{x}` {fmt_gap(*u)} %, within 5 % at "
+            worse = _all_reach(exp, graph, task) and (
+                not _all_reach(exp, x, task) or u[1] > g[2])
+            ok.append(worse or slower)
+            parts.append(f"{_gap(exp, x, task)}, within 5 % at "
                          f"{fmt_time(time_to(exp, x, 5.0, task))}")
-        parts.append(f"`{graph}` {fmt_gap(*g)} %, within 5 % at "
+        parts.append(f"{_gap(exp, graph, task)}, within 5 % at "
                      f"{fmt_time(time_to(exp, graph, 5.0, task))}")
         claims.append(Claim(text, crit, "; ".join(parts), all(ok)))
 
@@ -142,12 +167,12 @@ def fig3a(exp: Experiment, task: str | None = None, graph: str = "graph") -> lis
         text = ("Standard TD-learning with function approximation needs several thousands of "
                 "episodes to converge (so it was left out)")
         crit = (f"at the end of the budget fewer than half of TD's seeds are within "
-                f"{REASONABLE:g} % of the optimum")
+                f"{REASONABLE:g} % of the optimum (a seed whose policy misses the goal is not)")
         seeds = exp.seeds("td", task)
-        within = int((seeds.gap_percent <= REASONABLE).sum())
+        within = int((seeds.gap_percent <= REASONABLE).sum())  # NaN (missed): not within
         episodes = exp.evaluations("td", task).groupby("run_dir").episode.max().median()
-        claims.append(Claim(text, crit, f"{within}/{len(seeds)} within {REASONABLE:g} %, "
-                            f"median final gap {final_gap(exp, 'td', task)[0]:.1f} % after "
+        claims.append(Claim(text, crit, f"{within}/{len(seeds)} within {REASONABLE:g} %; "
+                            f"median final gap {_gap(exp, 'td', task)} after "
                             f"{episodes:.0f} episodes", within < len(seeds) / 2))
     return claims
 
@@ -163,18 +188,20 @@ def fig3b(exp: Experiment, task: str | None = None, det: str = "none", noise: st
         claims.append(not_evaluated(text, crit, "no deterministic or noisy runs"))
     else:
         a, b = settling(exp, noise, task), settling(exp, det, task)
-        claims.append(Claim(text, crit, f"noise settles at {a:.0f} s, deterministic at "
-                            f"{b:.0f} s", a <= QUICK * b))
+        claims.append(Claim(text, crit, f"noise settles at {_settled(a)}, deterministic at "
+                            f"{_settled(b)}", math.isfinite(a) and a <= QUICK * b))
 
     text = "... but due to the stochasticity it cannot reach the same performance"
     crit = ("the noisy runs' median final gap's 95 % CI lies entirely above the deterministic "
-            "runs'")
+            "runs' (every deterministic seed reaching the goal; noisy seeds that miss it "
+            "do not reach the deterministic performance either)")
     if _missing(exp, [det, noise], task):
         claims.append(not_evaluated(text, crit, "no deterministic or noisy runs"))
     else:
         n, d = final_gap(exp, noise, task), final_gap(exp, det, task)
+        above = not _all_reach(exp, noise, task) or n[1] > d[2]
         claims.append(Claim(text, crit, f"{_gap(exp, noise, task)} against "
-                            f"{_gap(exp, det, task)}", n[1] > d[2]))
+                            f"{_gap(exp, det, task)}", _all_reach(exp, det, task) and above))
     claims += unknown_goal(exp, exp, task, det, unknown)
     return claims
 
@@ -190,20 +217,27 @@ def unknown_goal(unknown_exp: Experiment, det_exp: Experiment, task: str | None 
         claims.append(not_evaluated(text, crit, "no unknown-goal or deterministic runs"))
     else:
         a, b = settling(unknown_exp, unknown, task), settling(det_exp, det, task)
-        claims.append(Claim(text, crit, f"unknown goal settles at {a:.0f} s, known goal at "
-                            f"{b:.0f} s", a > b))
+        claims.append(Claim(text, crit, f"unknown goal settles at {_settled(a)}, known goal "
+                            f"at {_settled(b)}", math.isfinite(b) and a > b))
     text = "... but ultimately reaches the same performance level"
-    crit = ("the unknown-goal runs' median final gap is at most the upper end of the "
-            "known-goal runs' 95 % CI")
+    crit = ("every unknown-goal seed reaches the goal and their median final gap is at most "
+            "the upper end of the known-goal runs' 95 % CI")
     if not have:
         claims.append(not_evaluated(text, crit, "no unknown-goal or deterministic runs"))
     else:
         u, d = final_gap(unknown_exp, unknown, task), final_gap(det_exp, det, task)
         end_u = unknown_exp.seeds(unknown, task).run_dir
         budget = unknown_exp.evaluations(unknown, task).training_time.max()
-        claims.append(Claim(text, crit, f"unknown goal {fmt_gap(*u)} % (at {budget:.0f} s, "
-                            f"{len(end_u)} seeds), known goal {fmt_gap(*d)} %", u[0] <= d[2]))
+        claims.append(Claim(text, crit, f"unknown goal {_gap(unknown_exp, unknown, task)} "
+                            f"(at {budget:.0f} s, {len(end_u)} seeds), known goal "
+                            f"{_gap(det_exp, det, task)}",
+                            _all_reach(unknown_exp, unknown, task) and u[0] <= d[2]))
     return claims
+
+
+def _settled(t: float) -> str:
+    return "never (some seed misses the goal at the end, or it never settles)" \
+        if math.isinf(t) else f"{t:.0f} s"
 
 
 # --- Fig. 5 --------------------------------------------------------------------------
@@ -221,16 +255,19 @@ def fig5(exp: Experiment, graph: str = "graph_arm", task: str | None = None) -> 
         claims.append(Claim(text, crit, ", ".join(f"`{x}` {fmt_time(v)}" for x, v in t.items()),
                             all(t[graph] < t[x] for x in ps)))
     text = "... to more accurate trajectories than PS"
-    crit = ("the graph agent's median final gap's 95 % CI lies entirely below every PS "
-            "grid's")
+    crit = ("every graph seed reaches the goal and the graph agent's median final gap's "
+            "95 % CI lies entirely below every PS grid's (a grid that misses the goal on some "
+            "seed is less accurate there)")
     if _missing(exp, [graph], task) or not ps:
         claims.append(not_evaluated(text, crit, "no graph or PS runs"))
     else:
         g = final_gap(exp, graph, task)
-        best = min(ps, key=lambda x: final_gap(exp, x, task)[1])
+        best = min(ps, key=lambda x: _gap_key(exp, x, task, at=1))
+        below = all(not _all_reach(exp, x, task) or g[2] < final_gap(exp, x, task)[1]
+                    for x in ps)
         claims.append(Claim(text, crit, f"{_gap(exp, graph, task)}; best PS grid "
                             f"{_gap(exp, best, task)}",
-                            all(g[2] < final_gap(exp, x, task)[1] for x in ps)))
+                            _all_reach(exp, graph, task) and below))
     return claims
 
 
@@ -312,6 +349,9 @@ def fig2(exp: Experiment, run_dir: Path, task, route: np.ndarray | None = None,
             "gap (a coarse path, refined later)")
     if not reached.any():
         claims.append(not_evaluated(text, crit, "the run never reached the goal"))
+    elif not reached[-1]:
+        claims.append(Claim(text, crit, "the final policy does not reach the goal (no final "
+                            "gap)", False))
     else:
         i = int(np.flatnonzero(reached)[0])
         g0, g1 = float(gaps.iloc[i]), float(gaps.iloc[-1])
@@ -337,17 +377,17 @@ def fig2(exp: Experiment, run_dir: Path, task, route: np.ndarray | None = None,
             f"(its segments sampled every 0.001) lies deeper than {delta:g} (the controller's "
             "δ) inside a puddle: grazing an edge, as the optimal route does, is not going "
             "through")
-    g1 = float(gaps.iloc[-1])
+    g1 = float(gaps.iloc[-1]) if reached[-1] else float("nan")  # missed: no gap
     if penalty is None:
-        claims.append(not_evaluated(text, crit, f"gap {g1:.2f} %; the puddles' penalty is "
-                                    "not in the run's config"))
+        claims.append(not_evaluated(text, crit, f"gap {gap_text(g1)}; the puddles' penalty "
+                                    "is not in the run's config"))
         return claims
     depth = float(np.max(task.cost_rate(_densify(_path_states(run_dir, p.dim), 0.001))) - 1.0
                   ) / penalty
     optimal = float(np.max(task.cost_rate(_densify(route, 0.001))) - 1.0) / penalty
-    claims.append(Claim(text, crit, f"gap {g1:.2f} %; deepest point {depth:.5f} inside a puddle "
-                        f"(the optimal route's {optimal:.5f})",
-                        g1 <= ALMOST_OPTIMAL and depth <= delta))
+    claims.append(Claim(text, crit, f"gap {gap_text(g1)}; deepest point {depth:.5f} inside a "
+                        f"puddle (the optimal route's {optimal:.5f})",
+                        bool(reached[-1]) and g1 <= ALMOST_OPTIMAL and depth <= delta))
     return claims
 
 
@@ -384,7 +424,7 @@ def fig4(exp: Experiment, run_dir: Path, task) -> list[Claim]:
         claims.append(not_evaluated(text, crit, "the run is not among the loaded runs"))
     else:
         claims.append(Claim(text, crit, f"reaches the goal: {'yes' if row.reached_goal else 'no'}"
-                            f", return {row.final_return:.4f}, gap {row.gap_percent:.2f} %",
+                            f", return {row.final_return:.4f}, gap {gap_text(row.gap_percent)}",
                             bool(row.reached_goal)))
     text = "The trajectory of the centre of mass stays inside the neutral zone"
     crit = (f"the centre of mass (sampled every 0.01 s along the path) is inside the neutral "
@@ -403,7 +443,7 @@ def fig4(exp: Experiment, run_dir: Path, task) -> list[Claim]:
     if row is None:
         claims.append(not_evaluated(text, crit, "the run is not among the loaded runs"))
     else:
-        claims.append(Claim(text, crit, f"gap {row.gap_percent:.2f} %",
+        claims.append(Claim(text, crit, f"gap {gap_text(row.gap_percent)}",
                             bool(row.reached_goal) and row.gap_percent < PASSAGE))
     return claims
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from graphrl.analysis.results import gap_percent_of
+from graphrl.analysis.results import reached_gap
 from graphrl.analysis.summary import (
     GAP_THRESHOLDS,
     _pct,
@@ -159,23 +159,39 @@ def time_to(exp: Experiment, label: str, gap: float | None, task: str | None = N
 
 
 def final_gap(exp: Experiment, label: str, task: str | None = None) -> tuple[float, float, float]:
-    """Median final gap (%) over the seeds and its 95 % bootstrap CI (NaN for one seed)."""
+    """Median final gap (%) over the seeds whose final policy reaches the goal and its 95 %
+    bootstrap CI (NaN for one such seed; all NaN for none: `reached`)."""
     r = exp.row(label, task)
     return (float(r.gap_percent_median), float(r.gap_percent_median_ci_low),
             float(r.gap_percent_median_ci_high))
 
 
-def settling_time(times: np.ndarray, gaps: np.ndarray) -> float:
+def reached(exp: Experiment, label: str, task: str | None = None) -> tuple[int, int]:
+    """How many of the label's seeds end with a policy that reaches the goal, of how many."""
+    r = exp.row(label, task)
+    return int(r.n_reached_goal), int(r.n_seeds)
+
+
+def settling_time(times: np.ndarray, gaps: np.ndarray,
+                  complete: np.ndarray | None = None) -> float:
     """The first time from which every later gap lies within max(SETTLE_POINTS,
-    SETTLE_SHARE x the last gap) of the last gap."""
+    SETTLE_SHARE x the last gap) of the last gap, and (where `complete` is given) every
+    seed reaches the goal; infinity if that never happens by the end."""
+    gaps = np.asarray(gaps, dtype=float)
+    complete = np.ones(len(gaps), bool) if complete is None else np.asarray(complete, bool)
+    if np.isnan(gaps[-1]) or not complete[-1]:
+        return float("inf")
     band = max(SETTLE_POINTS, SETTLE_SHARE * abs(gaps[-1]))
-    outside = np.flatnonzero(np.abs(gaps - gaps[-1]) > band)
+    with np.errstate(invalid="ignore"):
+        off = ~(np.abs(gaps - gaps[-1]) <= band) | ~complete  # a NaN gap is off the band
+    outside = np.flatnonzero(off)
     return float(times[outside[-1] + 1 if len(outside) else 0])
 
 
 def median_gap_curve(exp: Experiment, label: str, task: str | None = None):
-    """The label's median gap over its seeds against training time (each run a step
-    function of its evaluations), up to the end of its shortest run."""
+    """The label's median gap over the seeds whose policy reaches the goal at each time
+    (each run a step function of its evaluations; NaN where none does), up to the end of
+    its shortest run, and whether every seed does there."""
     from graphrl.analysis.plots import step_resample
 
     per = [r.sort_values("training_time", kind="stable")
@@ -183,18 +199,25 @@ def median_gap_curve(exp: Experiment, label: str, task: str | None = None):
     end = min(float(r.training_time.max()) for r in per)
     grid = np.unique(np.concatenate([r.training_time.to_numpy() for r in per]))
     grid = grid[grid <= end]
-    ys = np.stack([step_resample(r.training_time, gap_percent_of(
-        r.eval_return.to_numpy(), r.optimal_return.to_numpy()), grid) for r in per])
-    return grid, np.median(ys, axis=0)
+    ys = np.stack([step_resample(r.training_time, reached_gap(
+        r.eval_return.to_numpy(), r.optimal_return.to_numpy(), r.eval_reached_goal.to_numpy()),
+        grid) for r in per])
+    at_goal = ~np.isnan(ys)
+    with np.errstate(all="ignore"):
+        med = np.array([np.median(col[ok]) if ok.any() else np.nan
+                        for col, ok in zip(ys.T, at_goal.T, strict=True)])
+    return grid, med, at_goal.all(axis=0)
 
 
 def settling(exp: Experiment, label: str, task: str | None = None) -> float:
-    """When the label's median gap curve settles (`settling_time`)."""
+    """When the label's median gap curve settles with every seed at the goal
+    (`settling_time`; infinity: never)."""
     return settling_time(*median_gap_curve(exp, label, task))
 
 
 def paired(exp: Experiment, label: str, base: str, task: str) -> pd.DataFrame:
-    """Seed by seed: the label's final gap and the base's, for the seeds both have."""
+    """Seed by seed: the label's final gap and the base's (NaN: that run's final policy
+    misses the goal), for the seeds both have."""
     a = exp.seeds(label, task).set_index("seed").gap_percent
     b = exp.seeds(base, task).set_index("seed").gap_percent
     both = a.index.intersection(b.index)
@@ -203,15 +226,26 @@ def paired(exp: Experiment, label: str, base: str, task: str) -> pd.DataFrame:
 
 def paired_effect(pairs: pd.DataFrame, tie: float = 1e-9) -> dict:
     """Median of the seed-by-seed difference (label − base, percentage points) with its
-    95 % bootstrap CI, and on how many seeds the label is better, the same, or worse."""
-    d = (pairs.gap - pairs.base).to_numpy(dtype=float)
-    if not len(d):
+    95 % bootstrap CI over the seeds on which both reach the goal (`n_both` of `n`), and on
+    how many seeds the label is better, the same, or worse: reaching the goal where the
+    base misses it is better, missing it where the base reaches it worse; `neither`: both
+    miss it."""
+    if pairs.empty:
         return {"n": 0}
-    med, lo, hi = bootstrap_median_ci(d)
-    return {"n": len(d), "median": float(med), "lo": float(lo), "hi": float(hi),
-            "better": int(np.sum(d < -tie)), "same": int(np.sum(np.abs(d) <= tie)),
-            "worse": int(np.sum(d > tie))}
+    gap, base = pairs.gap.to_numpy(dtype=float), pairs.base.to_numpy(dtype=float)
+    hit, base_hit = ~np.isnan(gap), ~np.isnan(base)
+    d = (gap - base)[hit & base_hit]
+    out = {"n": len(pairs), "n_both": len(d), "median": float("nan"), "lo": float("nan"),
+           "hi": float("nan"), "neither": int(np.sum(~hit & ~base_hit)),
+           "better": int(np.sum(d < -tie) + np.sum(hit & ~base_hit)),
+           "same": int(np.sum(np.abs(d) <= tie)),
+           "worse": int(np.sum(d > tie) + np.sum(~hit & base_hit))}
+    if len(d):
+        med, lo, hi = bootstrap_median_ci(d)
+        out |= {"median": float(med), "lo": float(lo), "hi": float(hi)}
+    return out
 
 
 __all__ = ["GAP_THRESHOLDS", "Experiment", "MissingRuns", "combine", "load", "median_all",
-           "time_to", "final_gap", "settling", "settling_time", "paired", "paired_effect"]
+           "time_to", "final_gap", "reached", "settling", "settling_time", "paired",
+           "paired_effect"]

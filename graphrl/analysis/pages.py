@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from graphrl.analysis.experiments import Experiment
+from graphrl.analysis.results import NOT_REACHED
 from graphrl.analysis.summary import BOOTSTRAP_RESAMPLES, GAP_THRESHOLDS, _pct
 
 try:  # the atomic writers' home (temp file in the same directory, then rename)
@@ -155,9 +156,14 @@ def stamp(run_dirs: Iterable[Path], repo: Path | None = None) -> Stamp:
 # --- tables --------------------------------------------------------------------------
 
 def fmt_gap(med: float, lo: float, hi: float) -> str:
+    """`1.10 [1.00, 1.20]`; "goal not reached" where no seed's final policy reaches it."""
     if math.isnan(med):
-        return "—"
+        return NOT_REACHED
     return f"{med:.2f}" + ("" if math.isnan(lo) else f" [{lo:.2f}, {hi:.2f}]")
+
+
+def k_of_n(k: int, n: int) -> str:
+    return f"{k} of {n} reached"
 
 
 def fmt_time(t: float) -> str:
@@ -168,7 +174,7 @@ def _time_cell(med: float, k: int, n: int) -> str:
     return ("—" if k == 0 or math.isnan(med) else f"{med:.1f}") + f" ({k}/{n})"
 
 
-TABLE_HEAD = ["method", "seeds", "final gap %, median [95 % CI]", "reach the goal",
+TABLE_HEAD = ["method", "seeds", "reach the goal", "their final gap %, median [95 % CI]",
               "first goal (s)"] + [f"{g:g} % gap (s)" for g in GAP_THRESHOLDS] + [
               "nodes / cells"]
 
@@ -176,10 +182,11 @@ TABLE_HEAD = ["method", "seeds", "final gap %, median [95 % CI]", "reach the goa
 def results_table(exp: Experiment, task: str | None = None,
                   labels: list[str] | None = None, names: dict[str, str] | None = None,
                   short: bool = False) -> str:
-    """One row per method: median final gap with its CI, seeds whose final policy reaches
-    the goal, median first-goal time and times to each gap (over the seeds that got there,
-    k/n), median final nodes (graph agents) or cells (PS) or samples or tiles. `short`:
-    the README's columns (no 10/5/2 %)."""
+    """One row per method: how many seeds' final policy reaches the goal (k of n), the
+    median final gap over those with its CI ("goal not reached" for none), median
+    first-goal time and times to each gap (over the seeds that got there, k/n), median
+    final nodes (graph agents) or cells (PS) or samples or tiles. `short`: the README's
+    columns (no 10/5/2 %)."""
     names = names or {}
     head = TABLE_HEAD if not short else TABLE_HEAD[:5] + TABLE_HEAD[-1:]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -188,10 +195,9 @@ def results_table(exp: Experiment, task: str | None = None,
         if r is None:
             continue
         n = int(r.n_seeds)
-        cells = [names.get(label, f"`{label}`"), str(n),
+        cells = [names.get(label, f"`{label}`"), str(n), k_of_n(int(r.n_reached_goal), n),
                  fmt_gap(r.gap_percent_median, r.gap_percent_median_ci_low,
                          r.gap_percent_median_ci_high),
-                 f"{int(r.n_reached_goal)}/{n}",
                  _time_cell(r.time_to_goal_median, int(r.n_found_goal), n)]
         if not short:
             cells += [_time_cell(r[f"time_to_{_pct(g)}_median"], int(r[f"n_within_{_pct(g)}"]),
@@ -214,9 +220,12 @@ def optimum_line(exp: Experiment, task: str | None = None) -> str:
 
 
 TABLE_NOTE = (
-    "Gap: the final greedy return's distance to the optimum, in % of it. CI: percentile "
-    f"bootstrap over the seeds (scipy.stats.bootstrap, {BOOTSTRAP_RESAMPLES} resamples, a "
-    "fixed seed). Reach the goal: the final greedy policy. Times: training time (s of agent "
+    "Gap: the final greedy return's distance to the optimum, in % of it; only a policy that "
+    "reaches the goal has one (a return cut off by the episode time is no distance to the "
+    "optimum), so the median gap is over the seeds whose final greedy policy reaches the "
+    f"goal (reach the goal: k of n), \"{NOT_REACHED}\" where none does. CI: percentile "
+    f"bootstrap over those seeds (scipy.stats.bootstrap, {BOOTSTRAP_RESAMPLES} resamples, a "
+    "fixed seed). Times: training time (s of agent "
     "movement) of the first evaluation at the goal or within the gap, median over the seeds "
     "that got there (k of n). Nodes / cells: median at the end (graph nodes, PS grid cells, "
     "uniform samples, TD tiles).")

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 
 from graphrl.oracle import REFINE_SPACINGS
@@ -26,6 +27,10 @@ ROUTE_GRID = 501        # fast-marching grid of the route (its cell, 0.002, << R
 # between W3's upper edge and the box's top), off every short route to the goal
 UPPER_LEFT = (np.array([0.0, 0.89]), np.array([0.55, 1.0]))
 TIMES = (100.0, 200.0, 400.0)  # training times of the table (and the end)
+# `route_of` on puddle_maze on a free core: 13 s (its 501² grid, then 2 x 4000 refinement
+# sweeps, most of it); `graphrl placement` of one run: 19 s, 6 s once the route is cached
+ROUTE_SECONDS = "15 s"
+ROUTE_CACHE = Path("outputs/.cache/route")  # relative to where graphrl is started, as report's
 
 
 def optimal_route(cost_rate, goal_signed_distance, lo, hi, start, blocked=None,
@@ -46,6 +51,44 @@ def optimal_route(cost_rate, goal_signed_distance, lo, hi, start, blocked=None,
         except ValueError:  # a resampled segment grazes an obstacle: keep the last path
             continue
     return w
+
+
+def route_of(task) -> np.ndarray:
+    """The task's optimal route (`optimal_route`, refined)."""
+    p = task.prior
+    return optimal_route(task.cost_rate, p.goal.signed_distance, p.lo, p.hi, p.start,
+                         task.blocked, in_goal=p.in_goal, v_max=p.v_max)
+
+
+def route_file(task, task_cfg: dict, cache: Path) -> Path:
+    """Where `cached_route` keeps the route of a task config: by the config's fingerprint."""
+    from graphrl.analysis.results import fingerprint
+
+    return Path(cache) / f"{task.name}-{fingerprint({'task': task_cfg, 'grid': ROUTE_GRID})}.npy"
+
+
+def cached_route(task, task_cfg: dict, cache: Path | None, note: Callable[[str], None],
+                 warn: Callable[[str], None] | None = None) -> np.ndarray:
+    """The optimal route of a task config, read from `cache` or computed and written there
+    (`route_of`, ROUTE_SECONDS); `note` is told before it is computed, `warn` (default:
+    `note`) of an unreadable cache file."""
+    path = route_file(task, task_cfg, cache) if cache is not None and task_cfg else None
+    if path is not None and path.is_file():
+        try:
+            return np.load(path)
+        except (OSError, ValueError):
+            (warn or note)(f"warning: {path}: unreadable, computing the route again")
+    note(f"the optimal route of {task.name}: fast marching, then path refinement, about "
+         f"{ROUTE_SECONDS} the first time" + (f" (then cached in {cache})" if path else ""))
+    route = route_of(task)
+    if path is not None:
+        from graphrl.files import atomic_write
+
+        def write(tmp: str) -> None:
+            with open(tmp, "wb") as f:
+                np.save(f, route)
+        atomic_write(path, write)
+    return route
 
 
 def distance_to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
@@ -113,6 +156,18 @@ def _positions(path: Path) -> np.ndarray:
     return np.stack([t.column(c).to_numpy() for c in cols], axis=1)
 
 
+# `graphrl placement`'s table: one row per run and point of training
+PLACEMENT_SCHEMA = pa.schema([
+    ("task", pa.string()), ("agent", pa.string()), ("seed", pa.int64()), ("when", pa.string()),
+    ("training_time", pa.float64()), ("n_nodes", pa.int64()), ("near_route", pa.float64()),
+    ("in_puddle", pa.float64()), ("upper_left", pa.float64()), ("run_dir", pa.string())])
+
+
+def placement_table(df: pd.DataFrame) -> pa.Table:
+    return pa.Table.from_pandas(df[PLACEMENT_SCHEMA.names], schema=PLACEMENT_SCHEMA,
+                                preserve_index=False)
+
+
 def placement_rows(run_dir: Path, route: np.ndarray, cost_rate) -> list[dict]:
     meta = json.loads((Path(run_dir) / "run.json").read_text())
     rows = []
@@ -165,7 +220,7 @@ def write_placement_figure(df: pd.DataFrame, uniform: dict[str, dict[str, float]
              ("upper_left", "upper left", ":"))
     written = []
     with rc_context(STYLE):
-        fig, axes = _figure(len(tasks))
+        fig, axes, _ = _figure(len(tasks), reached_panel=False)
         for ax, task in zip(axes, tasks, strict=True):
             d = df[df.task == task]
             for i, (agent, g) in enumerate(d.groupby("agent")):

@@ -1,5 +1,11 @@
 """Learning-curve figures for `graphrl plot`: greedy evaluation return over training time,
-mean over seeds per agent preset with a 95 % bootstrap band, against the oracle optimum."""
+mean over seeds per agent preset with a 95 % bootstrap band, against the oracle optimum.
+
+A return whose evaluation did not reach the goal is cut off by the episode time: it is no
+distance to the optimum and is never averaged with one that is. At each time the curve
+(return or gap) is the statistic over the seeds whose greedy policy reaches the goal then,
+and is absent where none does; a panel below shows how many of the seeds still running
+that is (k of n), so a curve drawn from few seeds is seen to be."""
 
 from __future__ import annotations
 
@@ -47,8 +53,10 @@ def step_resample(times, values, grid) -> np.ndarray:
 def agent_curves(runs: pd.DataFrame, statistic: str = "mean") -> list[dict]:
     """Per task and group (an agent preset, and the keys in which its config differs from
     the other groups): the time grid (every evaluation time, up to the end of the group's
-    longest run), the seeds' step functions on it, their statistic and 95 % bootstrap band
-    over the seeds still running at each time, and the group's own optimum."""
+    longest run), the seeds' step functions on it (NaN where a seed has ended or its policy
+    misses the goal), their statistic and 95 % bootstrap band over the seeds still running
+    whose policy reaches the goal at each time (NaN where none does), how many those are
+    (`n_reached`) of how many are running (`n_running`), and the group's own optimum."""
     curves = []
     key = "group" if "group" in runs else "agent"
     for (task, agent), group in runs.groupby(["task", key], sort=True):
@@ -58,20 +66,26 @@ def agent_curves(runs: pd.DataFrame, statistic: str = "mean") -> list[dict]:
         grid = np.unique(np.concatenate([[0.0, t_end], group.training_time.to_numpy()]))
         grid = grid[grid <= t_end]
         ys = np.stack([step_resample(r.training_time, r.eval_return, grid) for r in per])
-        mean, lo, hi = np.empty(len(grid)), np.empty(len(grid)), np.empty(len(grid))
+        reached = np.stack([step_resample(r.training_time, r.eval_reached_goal.astype(float),
+                                          grid) for r in per]) > 0.5
+        mean, lo, hi = (np.full(len(grid), np.nan) for _ in range(3))
         # one stretch per set of runs still going: all of them up to the shortest one's end
         # (a run that ended within 1 % of the longest one ran its budget: its last
         # episode merely stopped a little earlier)
         ends = np.where(ends >= (1.0 - END_SLACK) * t_end, t_end, ends)
         running = ends[None, :] >= grid[:, None]
         running[0] = True
-        for pattern in np.unique(running, axis=0):
-            at = np.all(running == pattern, axis=1)
+        counted = running & reached.T  # (time, seed): a return at the goal, of a running seed
+        for pattern in np.unique(counted, axis=0):
+            if not pattern.any():
+                continue  # no seed at the goal: no curve there
+            at = np.all(counted == pattern, axis=1)
             m, low, high = STATISTICS[statistic](ys[np.ix_(pattern, at)])
             mean[at], lo[at], hi[at] = m, low, high
-        ys = np.where(running.T, ys, np.nan)
+        ys = np.where(counted.T, ys, np.nan)
         curves.append({"task": task, "agent": agent, "n": len(per), "grid": grid, "runs": ys,
-                       "statistic": statistic,
+                       "statistic": statistic, "n_reached": counted.sum(axis=1),
+                       "n_running": running.sum(axis=1),
                        "mean": mean, "lo": lo, "hi": hi,
                        "optimal": float(group.optimal_return.median()),
                        "optimal_kind": (str(group.optimal_kind.iloc[0])
@@ -95,11 +109,38 @@ def save_png_pdf(fig: Figure, out: Path, stem: str) -> list[Path]:
     return paths
 
 
-def _figure(n_tasks: int) -> tuple[Figure, list]:
-    fig = Figure(figsize=(COLUMN[0] * n_tasks, COLUMN[1]), layout="constrained")
+REACHED_PANEL = 0.9  # inches: the panel of the share of seeds reaching the goal
+
+
+def _figure(n_tasks: int, reached_panel: bool = True) -> tuple[Figure, list, list]:
+    """One column per task: the curves' axes on top, the share of seeds at the goal below
+    (without `reached_panel`: one row, and None for the panels below)."""
+    if not reached_panel:
+        fig = Figure(figsize=(COLUMN[0] * n_tasks, COLUMN[1]), layout="constrained")
+        FigureCanvasAgg(fig)
+        return fig, list(fig.subplots(1, n_tasks, squeeze=False)[0]), [None] * n_tasks
+    fig = Figure(figsize=(COLUMN[0] * n_tasks, COLUMN[1] + REACHED_PANEL), layout="constrained")
     FigureCanvasAgg(fig)
-    axes = fig.subplots(1, n_tasks, squeeze=False)[0]
-    return fig, list(axes)
+    axes = fig.subplots(2, n_tasks, squeeze=False, sharex="col",
+                        gridspec_kw={"height_ratios": [COLUMN[1] - 0.8, REACHED_PANEL]})
+    return fig, list(axes[0]), list(axes[1])
+
+
+def reached_share(c: dict) -> np.ndarray:
+    """The share of the running seeds whose greedy policy reaches the goal at each time."""
+    return c["n_reached"] / np.maximum(c["n_running"], 1)
+
+
+def _reached_panel(ax, cs: list[dict]) -> None:
+    """k of n seeds at the goal over time: what each curve above is drawn from."""
+    for i, c in enumerate(cs):
+        ax.step(c["grid"], reached_share(c), where="post", color=_color(i),
+                linestyle=_style(i))
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_yticks([0, 0.5, 1])
+    ax.set_yticklabels(["0", "½", "all"])
+    ax.set_ylabel("seeds at\nthe goal")
+    ax.set_xlabel("training time (s of agent movement)")
 
 
 def _tasks(curves: list[dict]) -> list[str]:
@@ -132,8 +173,8 @@ def _label(c: dict) -> str:
 
 def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
     tasks = _tasks(curves)
-    fig, axes = _figure(len(tasks))
-    for ax, task in zip(axes, tasks, strict=True):
+    fig, axes, shares = _figure(len(tasks))
+    for ax, share, task in zip(axes, shares, tasks, strict=True):
         cs = [c for c in curves if c["task"] == task]
         optima = [c["optimal"] for c in cs]
         shared = bool(np.allclose(optima, optima[0], rtol=1e-12, atol=0.0))
@@ -158,44 +199,49 @@ def curves_figure(curves: list[dict], title: str | None = None) -> Figure:
                        label="optimal return\n(" + ";\n".join(k.replace("; ", ";\n")
                                                             for k in kinds) + ")")
         ax.set_xlim(0, t_max)
-        lowest = min(float(_finite(c["lo"], c["mean"]).min()) for c in cs)
+        lowest = min((float(v.min()) for c in cs if len(v := _finite(c["lo"], c["mean"]))),
+                     default=opt)
         if opt < 0:
-            top = max(max(optima), max(float(_finite(c["hi"], c["mean"]).max()) for c in cs))
+            top = max([*optima, *(float(v.max()) for c in cs
+                                  if len(v := _finite(c["hi"], c["mean"])))])
             ax.set_ylim(cut, top + 0.05 * abs(opt))
             if lowest < cut:  # say so in the legend: curves leave the axis
                 note = (f"thick bar: below the axis cut\n({Y_CUT:g} × optimum; down to "
                         f"{lowest:.1f})").replace("-", "\u2212")
                 ax.plot([], [], linestyle="none", label=note)
-        _finish(ax, "greedy evaluation return", task if len(tasks) > 1 else None,
+        _reached_panel(share, cs)
+        _finish(ax, share, "greedy evaluation return", task if len(tasks) > 1 else None,
                 cs[0]["statistic"])
     if title:
         fig.suptitle(title, fontsize=8)
     return fig
 
 
-def _finish(ax, ylabel: str, title: str | None, statistic: str = "mean") -> None:
-    ax.set_xlabel("training time (s of agent movement)")
+def _finish(ax, below, ylabel: str, title: str | None, statistic: str = "mean") -> None:
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    _legend(ax, statistic)
+    _legend(below, ax, statistic)
 
 
-def _legend(ax, statistic: str = "mean") -> None:
-    """Below the axes, so no curve is ever hidden behind it at column width."""
+def _legend(below, ax, statistic: str = "mean") -> None:
+    """Below the lower panel, so no curve is ever hidden behind it at column width."""
+    handles, labels = ax.get_legend_handles_labels()
     # one column when there are many curves: two columns of long labels overlap the
     # neighbouring panel
-    ncol = 2 if len(ax.get_legend_handles_labels()[0]) <= 9 else 1
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.27), ncol=ncol, frameon=False,
-              title=f"{statistic} over seeds, 95 % bootstrap CI (2+ seeds)", title_fontsize=7,
-              handlelength=1.5, columnspacing=1.2)
+    ncol = 2 if len(handles) <= 9 else 1
+    below.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, -0.55), ncol=ncol,
+                 frameon=False, title=f"{statistic} over the seeds at the goal, 95 % "
+                 "bootstrap CI (2+ seeds)", title_fontsize=7, handlelength=1.5,
+                 columnspacing=1.2)
 
 
 def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
-    """Gap of the mean return to the optimum in % (log axis): the whole run, nothing cut."""
+    """Gap of the mean return to the optimum in % (log axis), over the seeds at the goal:
+    nothing cut."""
     tasks = _tasks(curves)
-    fig, axes = _figure(len(tasks))
-    for ax, task in zip(axes, tasks, strict=True):
+    fig, axes, shares = _figure(len(tasks))
+    for ax, share, task in zip(axes, shares, tasks, strict=True):
         cs = [c for c in curves if c["task"] == task]
         for i, c in enumerate(cs):
             color = _color(i)
@@ -214,7 +260,8 @@ def gap_figure(curves: list[dict], title: str | None = None) -> Figure:
                     ha="left", fontsize=6.5, color="0.4")
         ax.set_yscale("log")
         ax.set_xlim(0, max(c["grid"][-1] for c in cs))
-        _finish(ax, "gap to optimum (%)", task if len(tasks) > 1 else None,
+        _reached_panel(share, cs)
+        _finish(ax, share, "gap to optimum (%)", task if len(tasks) > 1 else None,
                 cs[0]["statistic"])
     if title:
         fig.suptitle(title, fontsize=8)

@@ -37,6 +37,7 @@ from graphrl.analysis.pages import (
     claims_list,
     claims_table,
     fmt_gap,
+    k_of_n,
     optimum_line,
     results_table,
     run_dirs_of,
@@ -46,9 +47,8 @@ from graphrl.analysis.pages import (
 )
 
 try:
-    from graphrl.files import atomic_write, read_json
+    from graphrl.files import read_json
 except ImportError:  # pragma: no cover - before graphrl.files existed
-    from graphrl.analysis.results import _atomic as atomic_write
     from graphrl.analysis.results import read_json
 
 SEEDS = range(10)  # each figure of the paper: "average over 10 trials"
@@ -70,11 +70,13 @@ class Context:
     repo: Path | None = None         # the git checkout (None: the one holding the runs)
     cache: Path | None = None        # where the optimal routes of Fig. 2 are kept
     presets: Callable[[], dict] | None = None  # the agent presets' composed additions
+    progress: Warn | None = None     # told what is being done (a page takes a minute or more)
     loaded: dict = field(default_factory=dict)
 
     def experiment(self, name: str, seeds=SEEDS, required: bool = False) -> Experiment | None:
         key = (name, tuple(seeds) if seeds is not None else None)
         if key not in self.loaded:
+            self.say(f"reading the runs of {name}")
             try:
                 self.loaded[key] = load(self.runs / name, name, seeds=seeds,
                                         normalise=self.normalise, warn=self.warn)
@@ -88,6 +90,10 @@ class Context:
     def note(self, message: str) -> None:
         if self.warn is not None:
             self.warn(message)
+
+    def say(self, message: str) -> None:
+        if self.progress is not None:
+            self.progress(message)
 
 
 # --- figures -------------------------------------------------------------------------
@@ -234,26 +240,11 @@ def _fig2_claims(ctx: Context, exp: Experiment, run_dir: Path, task) -> list[Cla
 
 
 def cached_route(ctx: Context, task, task_cfg: dict) -> np.ndarray:
-    """The optimal route of a task config (claims.route_of: a minute or more), cached in
-    ctx.cache by the config's fingerprint."""
-    if ctx.cache is None or not task_cfg:
-        return cl.route_of(task)
-    from graphrl.analysis.placement import ROUTE_GRID
-    from graphrl.analysis.results import fingerprint
+    """The optimal route of a task config (half a minute or more), cached in ctx.cache by
+    the config's fingerprint, where `graphrl placement` finds it too."""
+    from graphrl.analysis.placement import cached_route as route
 
-    path = ctx.cache / f"{task.name}-{fingerprint({'task': task_cfg, 'grid': ROUTE_GRID})}.npy"
-    if path.is_file():
-        try:
-            return np.load(path)
-        except (OSError, ValueError):
-            ctx.note(f"warning: {path}: unreadable, computing the route again")
-    route = cl.route_of(task)
-
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as f:
-            np.save(f, route)
-    atomic_write(path, write)
-    return route
+    return route(task, task_cfg, ctx.cache, ctx.say, ctx.note)
 
 
 def fig3a_section(ctx: Context, name: str = "fig3a", title: str | None = None) -> Section:
@@ -262,7 +253,7 @@ def fig3a_section(ctx: Context, name: str = "fig3a", title: str | None = None) -
     return Section(name, title or "Figure 3(a): the graph agent against PS, uniform graphs "
                    f"and TD (maze, {_scope(exp)})",
                    f"`experiment={name}`: every agent on `{exp.tasks()[0]}`, seeds 0-9; curves: "
-                   "mean over seeds with a 95 % bootstrap band (the paper: average over 10 "
+                   f"{CURVES_NOTE.format(statistic='mean')} (the paper: average over 10 "
                    "trials).", images, results_table(exp), results_table(exp, short=True),
                    optimum_line(exp), cl.fig3a(exp), images[-1] if images else None)
 
@@ -308,11 +299,16 @@ def fig5_section(ctx: Context, name: str = "fig5") -> Section:
     return Section(name, f"Figure 5: the graph agent against PS on the 3-link arm "
                    f"({_scope(exp)})",
                    "`experiment=fig5`: `graph_arm` and PS on four grids, seeds 0-9; curves: "
-                   "median over seeds with a 95 % bootstrap band (the mean is dominated by a "
-                   "seed that finds the goal late).", images, results_table(exp),
-                   results_table(exp, short=True), optimum_line(exp), cl.fig5(exp),
-                   images[-1] if images else None)
+                   f"{CURVES_NOTE.format(statistic='median')} (the median: a seed that has "
+                   "just found the goal, far from the optimum, does not pull it).", images,
+                   results_table(exp), results_table(exp, short=True), optimum_line(exp),
+                   cl.fig5(exp), images[-1] if images else None)
 
+
+CURVES_NOTE = ("{statistic} over the seeds whose greedy policy reaches the goal at that time, "
+               "with a 95 % bootstrap band; the panel below shows the share of the seeds that "
+               "do (a return that misses the goal is cut off by the episode time and is never "
+               "averaged in)")
 
 CLAIMS_NOTE = (
     "Each claim is the paper's (Section 5), decided by the criterion in its row, with the "
@@ -371,22 +367,37 @@ def _absent(ctx: Context, name: str, what: str) -> str:
 
 
 def ablation_table(exp: Experiment, task: str) -> str:
-    lines = ["| entry | seeds | final gap %, median [95 % CI] | against `none`: change in "
+    lines = ["| entry | seeds | reach the goal | their final gap %, median [95 % CI] | "
+             "against `none`: change in "
              "final gap, median [95 % CI] (points) | better / same / worse than `none` | "
-             "nodes |", "|---|---|---|---|---|---|"]
+             "nodes |", "|---|---|---|---|---|---|---|"]
     for label in _ablation_order(exp.labels(task)):
         r = exp.row(label, task)
-        cells = [f"`{label}`", str(int(r.n_seeds)), fmt_gap(*final_gap(exp, label, task))]
+        cells = [f"`{label}`", str(int(r.n_seeds)), k_of_n(int(r.n_reached_goal),
+                                                          int(r.n_seeds)),
+                 fmt_gap(*final_gap(exp, label, task))]
         if label == "none" or not exp.has("none", task):
             cells += ["(the reference)" if label == "none" else "—", "—"]
         else:
             e = paired_effect(paired(exp, label, "none", task))
-            cells += ([f"{e['median']:+.2f} [{e['lo']:+.2f}, {e['hi']:+.2f}]",
-                       f"{e['better']} / {e['same']} / {e['worse']} (of {e['n']})"]
-                      if e["n"] else ["no common seeds", "—"])
+            cells += ([_paired_change(e), _paired_counts(e)] if e["n"]
+                      else ["no common seeds", "—"])
         cells.append(f"{r.n_nodes_median:.0f}")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def _paired_change(e: dict) -> str:
+    """The median change over the seeds on which both reach the goal, and how many those are."""
+    if not e["n_both"]:
+        return "no seed on which both reach the goal"
+    both = "" if e["n_both"] == e["n"] else f" (the {e['n_both']} seeds both reach the goal)"
+    return f"{e['median']:+.2f} [{e['lo']:+.2f}, {e['hi']:+.2f}]{both}"
+
+
+def _paired_counts(e: dict) -> str:
+    neither = f", neither reaches the goal on {e['neither']}" if e["neither"] else ""
+    return f"{e['better']} / {e['same']} / {e['worse']} (of {e['n']}{neither})"
 
 
 def _ablation_order(labels: list[str]) -> list[str]:
@@ -583,13 +594,22 @@ def _presets(ctx: Context) -> dict | None:
 
 
 def _worst(exp: Experiment, task: str) -> str:
+    """The worst final gap over the median, among the seeds that reach the goal; the seeds
+    that miss it are counted, never ranked by a gap they do not have."""
     parts = []
     for label in exp.labels(task):
-        g = exp.seeds(label, task).gap_percent
+        seeds = exp.seeds(label, task)
+        g = seeds.gap_percent.dropna()
+        missed = len(seeds) - len(g)
+        also = f" ({missed} of {len(seeds)} seeds miss the goal)" if missed else ""
+        if g.empty:
+            parts.append(f"`{label}`: goal not reached on any seed")
+            continue
         med = float(np.median(g))
-        parts.append(f"`{label}`: worst seed {g.max():.2f} %, {g.max() / med:.2f}× the median"
-                     if med > 0 else f"`{label}`: worst seed {g.max():.2f} %")
-    return "Worst / median: " + "; ".join(parts) + "."
+        parts.append(f"`{label}`: worst seed {g.max():.2f} %, {g.max() / med:.2f}× the "
+                     f"median{also}" if med > 0 else f"`{label}`: worst seed {g.max():.2f} %"
+                     f"{also}")
+    return "Worst / median (over the seeds reaching the goal): " + "; ".join(parts) + "."
 
 
 def _concat(*frames):

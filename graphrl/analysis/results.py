@@ -37,19 +37,20 @@ METRICS_SCHEMA = pa.schema([
 COLLECTED_SCHEMA = METRICS_SCHEMA.append(pa.field("run_dir", pa.string())).append(
     pa.field("group", pa.string()))
 
-# `graphrl plot` summary: one row per task and agent preset; times are medians over the
-# seeds that got within the gap (n_within_* of n_seeds), NaN if none did
+# `graphrl plot` summary: one row per task and agent preset. Returns and gaps are over the
+# seeds whose final greedy policy reaches the goal (n_reached_goal of n_seeds), times over
+# the seeds that got within the gap (n_within_* of n_seeds); NaN where none did
 SUMMARY_SCHEMA = pa.schema([
     ("task", pa.string()),
     ("agent", pa.string()),
     ("n_seeds", pa.int64()),
     ("optimal_return", pa.float64()),
-    ("final_return_mean", pa.float64()),
+    ("final_return_mean", pa.float64()),        # over the seeds reaching the goal (NaN: none)
     ("final_return_ci_low", pa.float64()),
     ("final_return_ci_high", pa.float64()),
     ("final_return_ci_half_width", pa.float64()),
     ("gap_percent", pa.float64()),
-    ("gap_percent_median", pa.float64()),      # median over seeds of each seed's final gap
+    ("gap_percent_median", pa.float64()),      # median of the final gaps of those seeds
     ("gap_percent_median_ci_low", pa.float64()),
     ("gap_percent_median_ci_high", pa.float64()),
     ("n_reached_goal", pa.int64()),             # seeds whose final policy reaches the goal
@@ -71,6 +72,24 @@ SUMMARY_SCHEMA = pa.schema([
 def gap_percent_of(ret, optimal):
     """How much worse than the optimum, in % of its magnitude (returns are negative)."""
     return 100.0 * (optimal - ret) / np.abs(optimal)
+
+
+# what a run shows in place of a gap when its greedy policy does not reach the goal
+NOT_REACHED = "goal not reached"
+
+
+def reached_gap(ret, optimal, reached):
+    """The gap where the goal was reached, NaN where it was not: a return cut off by the
+    episode time is no distance to the optimum (it can even lie above it)."""
+    gap = np.asarray(gap_percent_of(np.asarray(ret, float), np.asarray(optimal, float)))
+    return np.where(np.asarray(reached, dtype=bool), gap, np.nan)
+
+
+def gap_text(gap: float | None, digits: int = 2) -> str:
+    """`1.23 %`, or `goal not reached` for a missing gap (None or NaN)."""
+    if gap is None or np.isnan(gap):
+        return NOT_REACHED
+    return f"{gap:.{digits}f} %"
 
 
 def metrics_table(rows: Iterable[dict]) -> pa.Table:

@@ -1,5 +1,10 @@
 """Collect finished runs and tabulate them: per seed with a median row (`graphrl summary`),
-and per agent preset with bootstrap confidence intervals (`graphrl plot`)."""
+and per agent preset with bootstrap confidence intervals (`graphrl plot`).
+
+A run whose final greedy policy does not reach the goal has no gap: its return is cut off
+by the episode time, not a distance to the optimum (it can even lie above it). Returns and
+gaps are taken over the runs that reach the goal, with how many of how many did ("k of n
+reached") beside them; a group where none did shows "goal not reached"."""
 
 from __future__ import annotations
 
@@ -10,7 +15,13 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from graphrl.analysis.results import COLLECTED_SCHEMA, SUMMARY_SCHEMA, gap_percent_of
+from graphrl.analysis.results import (
+    COLLECTED_SCHEMA,
+    NOT_REACHED,
+    SUMMARY_SCHEMA,
+    gap_percent_of,
+    reached_gap,
+)
 from graphrl.planners_known_map import KNOWN_MAP
 
 # "time to within x % of the optimum" is reported for these gaps
@@ -61,8 +72,9 @@ def first_time(run: pd.DataFrame, gap_percent: float | None) -> float:
 
 
 def per_run(runs: pd.DataFrame) -> pd.DataFrame:
-    """One row per run: final return, gap, first times to the goal and to within
-    GAP_THRESHOLDS % of the optimum (NaN if never), nodes at the end, wall time."""
+    """One row per run: final return, gap (NaN when the final policy misses the goal),
+    first times to the goal and to within GAP_THRESHOLDS % of the optimum (NaN if never),
+    nodes at the end, wall time."""
     rows = []
     for run_dir, run in runs.groupby("run_dir", sort=False):
         run = run.sort_values("training_time", kind="stable")
@@ -70,7 +82,8 @@ def per_run(runs: pd.DataFrame) -> pd.DataFrame:
         row = {
             "task": last["task"], "agent": _group(last), "seed": int(last["seed"]),
             "final_return": last["eval_return"], "optimal_return": last["optimal_return"],
-            "gap_percent": gap_percent_of(last["eval_return"], last["optimal_return"]),
+            "gap_percent": float(reached_gap(last["eval_return"], last["optimal_return"],
+                                             last["eval_reached_goal"])),
             "reached_goal": bool(last["eval_reached_goal"]),
             "time_to_goal": first_time(run, None),
         }
@@ -150,7 +163,7 @@ def bootstrap_mean_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: flo
 
 def bootstrap_median_ci(values, n_resamples: int = BOOTSTRAP_RESAMPLES, level: float = 0.95,
                         seed: int = BOOTSTRAP_SEED):
-    """As `bootstrap_mean_ci`, for the median: robust to a seed that never reaches the goal."""
+    """As `bootstrap_mean_ci`, for the median: robust to one seed far from the others."""
     return _bootstrap(values, np.median, n_resamples, level, seed)
 
 
@@ -169,46 +182,61 @@ def _median_k_of_n(times: pd.Series, digits: int = 1) -> str:
     return f"{_fmt(med, digits)} ({k}/{n})"
 
 
+def reached_k_of_n(g: pd.DataFrame) -> str:
+    """`2 of 3 reached`: how many of a group's runs end with a policy that reaches the goal."""
+    return f"{int(g.reached_goal.sum())} of {len(g)} reached"
+
+
+def _gap_cell(gap: float) -> str:
+    return NOT_REACHED if np.isnan(gap) else f"{gap:.2f}"
+
+
 def seed_table(runs: pd.DataFrame) -> str:
-    """Markdown table: one row per run, then the median per task/agent (the time columns
-    are medians over the seeds that got there, with k/n how many did)."""
+    """Markdown table: one row per run (a run that misses the goal: "goal not reached" for
+    its gap), then the median per task/agent: return and gap over the runs that reach the
+    goal (k of n reached), times over the seeds that got there (k/n)."""
     table = per_run(runs)
     head = ("| task | agent | seed | final return | gap to optimum % | time to goal (s) | "
             "time to 5 % (s) | time to 2 % (s) | nodes | wall (s) |")
     lines = [head, "|" + "---|" * 10]
     for _, r in table.iterrows():
         lines.append(f"| {r.task} | {r.agent} | {r.seed} | {r.final_return:.4f} | "
-                     f"{r.gap_percent:.2f} | {_fmt(r.time_to_goal, 1)} | "
+                     f"{_gap_cell(r.gap_percent)} | {_fmt(r.time_to_goal, 1)} | "
                      f"{_fmt(r.time_to_5pct, 1)} | {_fmt(r.time_to_2pct, 1)} | "
                      f"{r.n_nodes} | {r.wall_time:.1f} |")
     for (task, agent), g in table.groupby(["task", "agent"]):
-        lines.append(f"| **{task}** | **{agent}** | median of {len(g)} "
-                     f"({int(g.reached_goal.sum())}/{len(g)} reach the goal) | "
-                     f"{g.final_return.median():.4f} | {g.gap_percent.median():.2f} | "
+        reached = g[g.reached_goal]
+        ret = f"{reached.final_return.median():.4f}" if len(reached) else "—"
+        gap = _gap_cell(reached.gap_percent.median() if len(reached) else float("nan"))
+        lines.append(f"| **{task}** | **{agent}** | median ({reached_k_of_n(g)}) | "
+                     f"{ret} | {gap} | "
                      f"{_median_k_of_n(g.time_to_goal)} | {_median_k_of_n(g.time_to_5pct)} | "
                      f"{_median_k_of_n(g.time_to_2pct)} | {g.n_nodes.median():.0f} | "
                      f"{g.wall_time.median():.1f} |")
-    lines.append("\ntime columns of the median rows: median over the seeds that got there "
-                 "(k/n of them)")
+    lines.append("\nmedian rows: final return and gap over the runs whose final policy "
+                 "reaches the goal (k of n reached; a run that misses it has no gap, its "
+                 "return is cut off by the episode time); times over the seeds that got "
+                 "there (k/n); nodes and wall time over all runs")
     lines.append(f"optimal return (oracle): {_optima_note(table)}")
     return "\n".join(lines)
 
 
 def agent_summary(runs: pd.DataFrame) -> pd.DataFrame:
-    """One row per task and agent preset (SUMMARY_SCHEMA columns)."""
+    """One row per task and agent preset (SUMMARY_SCHEMA columns): the final return and
+    the gaps over the seeds whose final policy reaches the goal (n_reached_goal of n_seeds;
+    NaN where none does)."""
     rows = []
     for (task, agent), g in per_run(runs).groupby(["task", "agent"]):
         optimal = float(g.optimal_return.median())
-        mean, lo, hi = bootstrap_mean_ci(g.final_return.to_numpy())
+        reached = g[g.reached_goal]
+        mean, lo, hi = _over_reached(bootstrap_mean_ci, reached.final_return)
         row = {"task": task, "agent": agent, "n_seeds": len(g), "optimal_return": optimal,
-               "final_return_mean": float(mean), "final_return_ci_low": float(lo),
-               "final_return_ci_high": float(hi),
-               "final_return_ci_half_width": float(hi - lo) / 2.0,
+               "final_return_mean": mean, "final_return_ci_low": lo,
+               "final_return_ci_high": hi, "final_return_ci_half_width": (hi - lo) / 2.0,
                "gap_percent": float(gap_percent_of(mean, optimal))}
-        med, lo, hi = bootstrap_median_ci(g.gap_percent.to_numpy())
-        row |= {"gap_percent_median": float(med), "gap_percent_median_ci_low": float(lo),
-                "gap_percent_median_ci_high": float(hi),
-                "n_reached_goal": int(g.reached_goal.sum())}
+        med, lo, hi = _over_reached(bootstrap_median_ci, reached.gap_percent)
+        row |= {"gap_percent_median": med, "gap_percent_median_ci_low": lo,
+                "gap_percent_median_ci_high": hi, "n_reached_goal": len(reached)}
         row["time_to_goal_median"], row["n_found_goal"], _ = _median_of_reached(g.time_to_goal)
         for gap in GAP_THRESHOLDS:
             med, k, _ = _median_of_reached(g[f"time_to_{_pct(gap)}"])
@@ -222,26 +250,43 @@ def agent_summary(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=SUMMARY_SCHEMA.names)
 
 
+def _over_reached(statistic, values: pd.Series) -> tuple[float, float, float]:
+    """`statistic`'s centre and interval over the seeds that reached the goal; NaN for none."""
+    if values.empty:
+        return float("nan"), float("nan"), float("nan")
+    centre, lo, hi = statistic(values.to_numpy())
+    return float(centre), float(lo), float(hi)
+
+
 def summary_table(summary: pd.DataFrame) -> pa.Table:
     return pa.Table.from_pandas(summary, schema=SUMMARY_SCHEMA, preserve_index=False)
 
 
+def _with_interval(centre: float, lo: float, hi: float, digits: int, spread: bool) -> str:
+    """`centre ± half` (spread) or `centre [lo, hi]`; the centre alone where there is no
+    interval (one seed), "goal not reached" where there is no centre (no seed reached)."""
+    if np.isnan(centre):
+        return NOT_REACHED
+    if np.isnan(lo) or np.isnan(hi):
+        return f"{centre:.{digits}f}"
+    return (f"{centre:.{digits}f} ± {(hi - lo) / 2:.{digits}f}" if spread
+            else f"{centre:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]")
+
+
 def summary_markdown(summary: pd.DataFrame) -> str:
     times = " | ".join(f"time to {g:g} % (s)" for g in GAP_THRESHOLDS)
-    lines = [f"| task | agent | seeds | final return (mean ± 95 % CI) | gap to optimum % | "
-             f"final gap %, median [95 % CI] | reach the goal | first goal (s) | "
+    lines = [f"| task | agent | seeds | reach the goal | their final return (mean ± 95 % CI) | "
+             f"gap of that mean % | their final gap %, median [95 % CI] | first goal (s) | "
              f"{times} | nodes | wall per run (s) |",
              "|" + "---|" * (10 + len(GAP_THRESHOLDS))]
     for _, r in summary.iterrows():
         cells = [str(r.task), str(r.agent), str(r.n_seeds),
-                 # one seed: no interval to print
-                 f"{r.final_return_mean:.4f}" + (
-                     f" ± {r.final_return_ci_half_width:.4f}" if r.n_seeds > 1 else ""),
-                 f"{r.gap_percent:.2f}",
-                 f"{r.gap_percent_median:.2f}" + (
-                     f" [{r.gap_percent_median_ci_low:.2f}, {r.gap_percent_median_ci_high:.2f}]"
-                     if r.n_seeds > 1 else ""),
-                 f"{r.n_reached_goal}/{r.n_seeds}",
+                 f"{r.n_reached_goal} of {r.n_seeds} reached",
+                 _with_interval(r.final_return_mean, r.final_return_ci_low,
+                                r.final_return_ci_high, 4, spread=True),
+                 _gap_cell(r.gap_percent),
+                 _with_interval(r.gap_percent_median, r.gap_percent_median_ci_low,
+                                r.gap_percent_median_ci_high, 2, spread=False),
                  f"{_fmt(r.time_to_goal_median, 1)} ({r.n_found_goal}/{r.n_seeds})"]
         cells += [f"{_fmt(r[f'time_to_{_pct(g)}_median'], 1)} "
                   f"({r[f'n_within_{_pct(g)}']}/{r.n_seeds})" for g in GAP_THRESHOLDS]
@@ -250,11 +295,12 @@ def summary_markdown(summary: pd.DataFrame) -> str:
     optima = _optima_note(summary)
     lines += ["", f"optimal return (oracle): {optima}. CI: percentile bootstrap over "
               f"seeds (scipy.stats.bootstrap, {BOOTSTRAP_RESAMPLES} resamples; none for one "
-              "seed); gap of the mean final return, and the "
-              "median of the seeds' final gaps with its CI; reach the goal: final greedy "
-              "policy; times: first evaluation reaching the goal / within the gap, median "
-              "over the seeds that got there (k/n); "
-              "nodes at the end and wall time: medians."]
+              "seed). Reach the goal: the final greedy policy; the final return, the gap of "
+              "its mean and the median of the final gaps are over those seeds only (a seed "
+              "that misses the goal has no gap: its return is cut off by the episode time); "
+              "\"goal not reached\": none of the seeds did. Times: first evaluation reaching "
+              "the goal / within the gap, median over the seeds that got there (k/n); "
+              "nodes at the end and wall time: medians over all seeds."]
     if summary.agent.astype(str).str.contains(KNOWN_MAP, regex=False).any():
         lines += ["", f"Rows marked ({KNOWN_MAP}): OMPL's planners given the hidden world "
                   "(cost rate and obstacles), not learning agents. Their final return is "

@@ -16,6 +16,8 @@ from typing import Annotated
 
 import typer
 
+from graphrl.app import mistakes
+
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Continuous-time RL with adaptive state graphs (Neumann et al. 2007).")
 
@@ -100,7 +102,8 @@ def _task_cfg(cfg):
     return cfg
 
 
-def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] | None:
+def precheck(config_name: str, args: list[str],
+             overwrite: bool = False) -> tuple[list[Job], str | None] | None:
     """Compose the config and build it; one line on failure. With `-m`, every job of the
     sweep (the command line's and the config's `hydra.sweeper.params`, combined as Hydra's
     sweeper combines them), then the oracle of each distinct task, once. Returns the jobs
@@ -120,9 +123,13 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
                  "(e.g. `graphrl train --shell-completion install=bash`)")
         return None
     overrides: list[str] = []
+    printing = any(a in ("--cfg", "-c") for a in args)  # --cfg only prints: nothing is made
     try:
         overrides, hydra_args, search = _overrides(args)
         extra = list(hydra_args)
+        missing = mistakes.missing_config_dirs(search)
+        if missing:
+            fail(missing)
         if search:
             config.IMPORT_DIRS[:] = [s.removeprefix("file://") for s in search]  # _target_
             extra.append(f"hydra.searchpath=[{','.join(search)}]")
@@ -137,25 +144,79 @@ def precheck(config_name: str, args: list[str]) -> tuple[list[Job], str | None] 
                 else:
                     first.append(o.input_line)
             with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-                cfg = compose(config_name=config_name,
-                              overrides=first + [e for e in extra if e.startswith("hydra.sea")])
-            _check(config_name, cfg, {})
+                full = compose(config_name=config_name, overrides=first + extra,
+                               return_hydra_config=True)
+            _check(config_name, _task_cfg(full), {})
+            if not printing:
+                _check_run_dir(full, overwrite, runs=config_name == "train")
             return None
         with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
             fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
             master = compose(config_name=config_name, overrides=fixed + extra,
                              return_hydra_config=True)
             # --cfg/--info only print: check every job, start nothing (no oracle)
-            printing = any(a in ("--cfg", "-c") for a in args)
             return _check_sweep(config_name, master, overrides, extra, compose,
-                                prepare=not printing)
+                                prepare=not printing, overwrite=overwrite)
     except typer.Exit:
         raise
     except ConfigError as err:
         fail(str(err))
     except Exception as err:  # Hydra/OmegaConf composition errors: one line, exit 2
-        fail(config.uncomposed_addition(config_name, overrides) or _one_line(err))
+        fail(config.uncomposed_addition(config_name, overrides) or mistakes.mistyped_option(err)
+             or _mistyped_key(err, config_name, overrides, extra) or _one_line(err))
     return None
+
+
+def _mistyped_key(err: BaseException, config_name: str, overrides: list[str],
+                  extra: list[str]) -> str | None:
+    """"did you mean ...?" for an override of a key the config does not have: the config
+    composed without it gives the keys and groups there are."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from graphrl.app.config import CONF_DIR
+
+    m = mistakes._NO_KEY.search(str(err))
+    if not m:
+        return None
+    rest = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") != m.group(1)]
+    try:
+        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+            full = compose(config_name=config_name, overrides=rest + extra,
+                           return_hydra_config=True)
+        groups = [str(g) for g in full.hydra.runtime.choices.keys()
+                  if not str(g).startswith("hydra")]
+        keys = mistakes.dotted_keys(OmegaConf.to_container(_task_cfg(full), resolve=False))
+    except Exception:  # the rest fails as well: Hydra's message for the first
+        return None
+    return mistakes.mistyped_key(err, overrides, keys, groups)
+
+
+def _check_run_dir(full, overwrite: bool, runs: bool) -> None:
+    """A single run's directory: one that can be made, and (`runs`: a training run) that
+    holds no run the command would destroy. A time-stamped directory (the default) is new
+    by construction."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.core.utils import setup_globals
+    from omegaconf import OmegaConf
+
+    from graphrl.app.main import blocking_run
+
+    raw = str(OmegaConf.to_container(full.hydra.run, resolve=False)["dir"])
+    setup_globals()
+    try:
+        HydraConfig.instance().set_config(full)
+        run_dir = str(full.hydra.run.dir)
+    finally:
+        HydraConfig.instance().cfg = None
+    if runs and "${now:" not in raw and not overwrite:
+        blocking = blocking_run(Path(run_dir), _task_cfg(full), resumes_completed=False)
+        if blocking:
+            fail(f"hydra.run.dir: {blocking}; nothing was overwritten: choose another "
+                 "hydra.run.dir, or add --overwrite to replace it")
+    unwritable = mistakes.unwritable_dir("hydra.run.dir", run_dir)
+    if unwritable:
+        fail(unwritable)
 
 
 def _check(config_name: str, cfg, tasks: dict, label: str | None = None):
@@ -166,10 +227,13 @@ def _check(config_name: str, cfg, tasks: dict, label: str | None = None):
 
     key = json.dumps([label, *(plain(cfg.get(k)) for k in ("task", "controller", "variant"))],
                      sort_keys=True)
-    if key not in tasks:
+    new = key not in tasks
+    if new:
         tasks[key] = build_run_task(cfg, label)
     if config_name == "train":
-        check_config(cfg, tasks[key])
+        warnings = check_config(cfg, tasks[key])
+        for line in warnings if new else ():  # once per distinct task of a sweep
+            typer.echo(line, err=True)
     else:
         from graphrl.oracle import check_task
 
@@ -178,7 +242,7 @@ def _check(config_name: str, cfg, tasks: dict, label: str | None = None):
 
 
 def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str], compose,
-                 prepare: bool = True):
+                 prepare: bool = True, overwrite: bool = False):
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.hydra_config import HydraConfig
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -186,7 +250,8 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
     from omegaconf import OmegaConf, open_dict, read_write
 
     from graphrl.app.config import plain
-    from graphrl.app.main import run_completed
+    from graphrl.app.main import blocking_run, run_completed
+    from graphrl.app.reachable import check_episode_time_oracle
     from graphrl.app.run import optimal_return, task_spec
     from graphrl.params import ConfigError
 
@@ -230,12 +295,21 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
         jobs.append(job)
         if config_name != "train" or not prepare:
             continue
+        blocking = None if job.out is None or overwrite else blocking_run(
+            job.out, cfg, resumes_completed=True)
+        if blocking:
+            fail(f"{job.name}: {blocking}; nothing was overwritten: choose another "
+                 "hydra.sweep.dir, or add --overwrite to replace it")
         if job.out is not None and run_completed(job.out, cfg):
             done += 1
             job.completed = True
         else:
             key = json.dumps([task_spec(cfg), plain(cfg.oracle)], sort_keys=True)
             oracles.setdefault(key, (job, cfg, task))
+    if config_name == "train" and prepare:
+        unwritable = mistakes.unwritable_dir("hydra.sweep.dir", sweep_dir)
+        if unwritable:
+            fail(unwritable)
     if done:
         typer.echo(f"resume: {done} of {len(jobs)} jobs already completed in {sweep_dir}: "
                    f"skipping them, running the other {len(jobs) - done}")
@@ -246,10 +320,10 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
     # the oracle of each distinct task, here and once, before any job starts
     for job, cfg, task in oracles.values():
         try:
-            optimal_return(cfg, task)
+            check_episode_time_oracle(task, optimal_return(cfg, task))
         except ConfigError as err:
             fail(f"{job.name}: {err}")
-    return jobs, pin
+    return jobs, pin, sweep_dir
 
 
 def _compose_job(compose, config_name: str, extra: list[str], overrides: list[str],
@@ -340,6 +414,9 @@ def _sweep_sigterm():
     """SIGTERM to a sweep's launching process: passed on to its workers first (each writes
     its metrics and run.json status: interrupted), then the sweep stops as on Ctrl-C."""
     def handler(signum, frame):
+        from graphrl.app.interrupts import record
+
+        record(signum)
         for pid in _workers():
             with contextlib.suppress(OSError):
                 os.kill(pid, signal.SIGTERM)
@@ -406,7 +483,9 @@ def _hand_to_hydra(entry, name: str, args: list[str]) -> None:
         typer.echo("interrupted: the sweep stopped; re-run the same command to resume it "
                    "(completed jobs are skipped)" if _multirun(args) else
                    "interrupted: before the run started; nothing written", err=True)
-        raise typer.Exit(130) from None
+        from graphrl.app.interrupts import exit_code
+
+        raise typer.Exit(exit_code()) from None
     finally:
         if sweep:
             if full_error is None:
@@ -476,17 +555,43 @@ def _with_pin(args: list[str], checked) -> list[str]:
 
 @app.command(context_settings=PASS_THROUGH)
 def train(ctx: typer.Context) -> None:
-    """Train an agent on a task: `graphrl train task=puddle seed=3` (Hydra overrides, -m sweeps)."""
-    checked = precheck("train", list(ctx.args))
+    """Train an agent on a task: `graphrl train task=puddle seed=3` (Hydra overrides, -m
+    sweeps). A run directory that holds a run is never overwritten unless --overwrite."""
+    args = [a for a in ctx.args if a != OVERWRITE]
+    checked = precheck("train", args, overwrite=OVERWRITE in ctx.args)
     from graphrl.app.main import train_main
 
     if checked and checked[0] and all(job.completed for job in checked[0]):
         # a resumed sweep with nothing left: launching it would only skip every job
         typer.echo("nothing to run: every job of the sweep has completed")
+        sweep_table(Path(checked[2]))
         return
-    _hand_to_hydra(train_main, "train", _with_pin(list(ctx.args), checked))
-    if checked:
-        report_jobs(checked[0])
+    _hand_to_hydra(train_main, "train", _with_pin(args, checked))
+    if checked and not any(a in ("--cfg", "-c") for a in args):
+        try:
+            report_jobs(checked[0])
+        finally:
+            sweep_table(Path(checked[2]))
+
+
+# `graphrl train --overwrite ...`: may replace a run of another config (or a completed run
+# given as hydra.run.dir); taken off before Hydra sees the arguments
+OVERWRITE = "--overwrite"
+
+
+def sweep_table(sweep_dir: Path) -> None:
+    """The end of a sweep: its table (as `graphrl summary DIR` prints it) and where it is."""
+    from graphrl.analysis.summary import collect_runs, seed_table
+    from graphrl.app.upgrade import upgraded_config
+
+    try:
+        runs = collect_runs([sweep_dir], False, warn=lambda message: None,
+                            normalise=upgraded_config)
+    except Exception:  # a broken run is reported by `graphrl summary` itself
+        runs = None
+    if runs is not None and not runs.empty:
+        typer.echo("\n" + seed_table(runs))
+    typer.echo(f"\nsweep directory: {sweep_dir}  (table again: graphrl summary {sweep_dir})")
 
 
 @app.command(context_settings=PASS_THROUGH)
@@ -515,10 +620,22 @@ def evaluate(run_dir: Annotated[Path, typer.Argument(
         result, meta = evaluate_run(run_dir)
     except ConfigError as err:
         fail(str(err))
-    goal = "reached" if result.reached_goal else "NOT reached"
-    typer.echo(f"return {result.ret:.6f}  goal {goal}"
+    typer.echo(f"return {result.ret:.6f}  {_evaluated_goal(result, meta)}"
                f"  duration {result.duration:.4f} s  ({meta['task']}/{meta['agent']} "
                f"seed {meta['seed']})")
+
+
+def _evaluated_goal(result, meta: dict) -> str:
+    """`goal reached  gap 1.23 %` (against the run's optimum, where run.json has it), or
+    `goal not reached`: a return cut off by the episode time has no gap."""
+    from graphrl.analysis.results import NOT_REACHED, gap_percent_of
+
+    if not result.reached_goal:
+        return NOT_REACHED
+    optimum = (meta.get("oracle") or {}).get("optimal_return")
+    if not isinstance(optimum, (int, float)):
+        return "goal reached"
+    return f"goal reached  gap {float(gap_percent_of(result.ret, optimum)):.2f} %"
 
 
 INCLUDE_UNFINISHED = typer.Option(
@@ -528,16 +645,22 @@ INCLUDE_UNFINISHED = typer.Option(
 def _collect(paths: list[Path], include_unfinished: bool):
     """The runs under paths, grouped; one line naming a broken file given as a run."""
     from graphrl.analysis.summary import collect_runs
+    from graphrl.app.progress import ticker
     from graphrl.app.upgrade import upgraded_config
     from graphrl.params import ConfigError
 
     for p in paths:
         if not p.exists():
             fail(f"path {str(p)!r} does not exist")
+    tick = ticker("reading runs", "read")  # hundreds of runs take half a minute
+
+    def normalise(config: dict) -> dict:
+        tick()
+        return upgraded_config(config)
     try:
         runs = collect_runs(paths, include_unfinished,
                             warn=lambda message: typer.echo(message, err=True),
-                            normalise=upgraded_config)
+                            normalise=normalise)
     except ConfigError as err:
         fail(str(err))
     if runs.empty:
@@ -545,12 +668,30 @@ def _collect(paths: list[Path], include_unfinished: bool):
     return runs
 
 
+OUT = typer.Option("--out", help="Directory for the figures and tables (default: figures/ "
+                                  "inside the one run or sweep directory given, else inside "
+                                  "the directory that holds all the paths).")
+
+
+def _claim_out(out: Path | None, paths: list[Path], command: str, names: list[str]) -> Path:
+    """The output directory (next to the input unless --out), refusing in one line to
+    write over a file another analysis command wrote there."""
+    from graphrl.app import outputs
+
+    out = outputs.default_out(out, paths)
+    clash = outputs.clash(out, command, names)
+    if clash:
+        fail(clash)
+    return out
+
+
 @app.command()
 def summary(paths: Annotated[list[Path], typer.Argument(
         help="Run or sweep directories.")],
         include_unfinished: Annotated[bool, INCLUDE_UNFINISHED] = False) -> None:
-    """Table of finished runs: final return, gap to the optimum, times to the goal, to 5 %
-    and to 2 %, nodes and wall time; then the median per task and agent."""
+    """Table of finished runs: final return, gap to the optimum ("goal not reached" for a
+    run whose final policy misses it), times to the goal, to 5 % and to 2 %, nodes and wall
+    time; then the median per task and agent over the runs that reach the goal."""
     from graphrl.analysis.summary import seed_table
 
     runs = _collect(paths, include_unfinished)
@@ -560,18 +701,19 @@ def summary(paths: Annotated[list[Path], typer.Argument(
 @app.command()
 def plot(
     paths: Annotated[list[Path], typer.Argument(help="Run or sweep directories.")],
-    out: Annotated[Path, typer.Option(help="Directory for figures and tables.")] = Path(
-        "outputs/figures"),
+    out: Annotated[Path | None, OUT] = None,
     name: Annotated[str | None, typer.Option(
         help="File name stem (default: the single path's name, else 'curves').")] = None,
     title: Annotated[str | None, typer.Option(help="Figure title (default: none).")] = None,
     statistic: Annotated[str, typer.Option(
-        help="Curve over seeds: mean, or median (robust to a seed that never reaches the "
-             "goal).")] = "mean",
+        help="Curve over the seeds whose greedy policy reaches the goal at each time (their "
+             "share in a panel below): mean, or median.")] = "mean",
     include_unfinished: Annotated[bool, INCLUDE_UNFINISHED] = False,
 ) -> None:
-    """Learning curves (mean or median over seeds, 95 % bootstrap band) and a summary
-    table per agent."""
+    """Learning curves (mean or median over the seeds at the goal, 95 % bootstrap band, and
+    the share of seeds at the goal) and a summary table per agent; for each run given
+    itself, its final graph and greedy path over the world (NAME_final), and the graph at
+    its snapshots (NAME_graph, Fig. 2)."""
     if statistic not in ("mean", "median"):
         fail(f"--statistic {statistic!r} is not one of: mean, median")
     for p in paths:
@@ -590,12 +732,16 @@ def plot(
     runs = _collect(paths, include_unfinished)
     if name is None:
         name = paths[0].resolve().name if len(paths) == 1 else "curves"
+    out = _claim_out(out, paths, "plot", [f"{name}_runs.parquet", f"{name}_summary.md",
+                                          f"{name}_summary.parquet", f"{name}.png"])
     write_table(collected_table(runs), out / f"{name}_runs.parquet")
     figures = write_figures(runs, out, name, title, statistic)
     plotted = set(runs.run_dir)
     # a run with graph snapshots also gets the Fig. 2 panels; each its own file when
-    # several runs are given (they overwrote one another)
+    # several runs are given (they overwrote one another). Agents without a graph (PS, TD)
+    # keep a first-goal snapshot too, of their own tables: no panels for them
     snapshot_runs = [p for p in paths if (p / "snapshots").is_dir()
+                     and (p / "graph_nodes.parquet").exists()
                      and (p / "run.json").exists() and str(p) in plotted]
     for p in snapshot_runs:
         from graphrl.analysis.graph_plots import write_graph_figure
@@ -608,13 +754,70 @@ def plot(
                                           stem, title)
         except ConfigError as err:
             fail(str(err))
+    # and every run given as a path: its final graph (or its greedy path) over the world
+    final_runs = [p for p in paths if (p / "best_path.parquet").exists()
+                  and (p / "run.json").exists() and str(p) in plotted]
+    for p in final_runs:
+        from graphrl.analysis.final_plots import write_final_figure
+        from graphrl.app.main import build_run_task, load_run
+
+        stem = f"{name}_final" if len(final_runs) == 1 else f"{name}_final_{p.name}"
+        try:
+            cfg, meta = load_run(p, unfinished_ok=include_unfinished)
+            figures += write_final_figure(build_run_task(cfg, label=meta["task"]), p, out,
+                                          stem, title)
+        except ConfigError as err:
+            fail(str(err))
     summary = agent_summary(runs)
     markdown = summary_markdown(summary)
     write_table(summary_table(summary), out / f"{name}_summary.parquet")
     write_text(markdown + "\n", out / f"{name}_summary.md")
+    from graphrl.app import outputs
+
+    outputs.record(out, "plot", [f"{name}_runs.parquet", f"{name}_summary.md",
+                                 f"{name}_summary.parquet", *(f.name for f in figures)])
     typer.echo(markdown)
     typer.echo(f"\nwrote {out / name}_runs.parquet, {name}_summary.md/.parquet, "
                + ", ".join(f.name for f in figures))
+
+
+@app.command()
+def animate(
+    run_dir: Annotated[Path, typer.Argument(
+        help="A finished run of a graph agent (with snapshots/, kept by default).")],
+    out: Annotated[Path | None, typer.Option(
+        help="Directory for the animation (default: RUN/figures).")] = None,
+    name: Annotated[str, typer.Option(help="File name stem.")] = "graph",
+    fps: Annotated[float, typer.Option(help="Frames (snapshots) per second.")] = 2.0,
+    dpi: Annotated[int, typer.Option(help="Resolution: pixels per inch of a 4.2 x 3.8 in "
+                                          "frame.")] = 100,
+    fmt: Annotated[str, typer.Option("--format", help="gif, or mp4 (needs ffmpeg).")] = "gif",
+) -> None:
+    """The graph's growth as an animation: one frame per snapshot, then the final graph
+    (nodes coloured by value, the greedy path, the puddles; the arm's motion for the arm)."""
+    from graphrl.agents import AGENTS, agent_kind
+    from graphrl.analysis.animation import AnimationError, check_format, write_animation
+    from graphrl.app import config
+    from graphrl.app.main import build_run_task, load_run
+    from graphrl.params import ConfigError
+
+    if not fps > 0 or not dpi > 0:
+        fail(f"--fps {fps:g} and --dpi {dpi} must be > 0")
+    if not run_dir.is_dir():
+        fail(f"run directory {str(run_dir)!r} does not exist")
+    path = (run_dir / "figures" if out is None else out) / f"{name}.{fmt}"
+    try:
+        check_format(fmt)
+        cfg, meta = load_run(run_dir)
+        if agent_kind(config.agent_params(cfg)) is not AGENTS["graph"]:
+            fail(f"{run_dir} is a run of agent {meta['agent']!r}, which grows no graph: "
+                 "`graphrl animate` draws a graph agent's growth (`graphrl plot` draws any "
+                 "run's greedy path)")
+        n = write_animation(build_run_task(cfg, label=meta["task"]), run_dir, path, fps, dpi,
+                            fmt)
+    except (AnimationError, ConfigError) as err:
+        fail(str(err))
+    typer.echo(f"wrote {path} ({n} frames, {path.stat().st_size / 1024:.0f} KB)")
 
 
 @app.command(name="known-map")
@@ -622,8 +825,7 @@ def known_map(
     paths: Annotated[list[Path], typer.Argument(
         help="Known-map planner runs (experiment=known_map) and the learning runs to "
              "compare with (e.g. outputs/experiments/fig3a).")],
-    out: Annotated[Path, typer.Option(help="Directory for the figure and table.")] = Path(
-        "outputs/figures"),
+    out: Annotated[Path | None, OUT] = None,
     name: Annotated[str, typer.Option(help="File name stem.")] = "known_map",
     title: Annotated[str | None, typer.Option(help="Figure title (default: none).")] = None,
 ) -> None:
@@ -639,9 +841,13 @@ def known_map(
     runs = _collect(paths, include_unfinished=False)
     if not has_planner_runs(runs):
         fail(f"no known-map planner runs (agent=ompl_*) under: {', '.join(map(str, paths))}")
+    from graphrl.app import outputs
+
+    out = _claim_out(out, paths, "known-map", [f"{name}_summary.md", f"{name}.png"])
     figures = write_known_map(runs, out, name, title)
     markdown = known_map_markdown(runs)
     write_text(markdown + "\n", out / f"{name}_summary.md")  # `graphrl report` collects it
+    outputs.record(out, "known-map", [f"{name}_summary.md", *(f.name for f in figures)])
     typer.echo(markdown)
     typer.echo(f"\nwrote {out / name}_summary.md, " + ", ".join(f.name for f in figures))
 
@@ -649,8 +855,7 @@ def known_map(
 @app.command()
 def placement(
     paths: Annotated[list[Path], typer.Argument(help="Run or sweep directories.")],
-    out: Annotated[Path, typer.Option(help="Directory for the table and figure.")] = Path(
-        "outputs/figures"),
+    out: Annotated[Path | None, OUT] = None,
     name: Annotated[str, typer.Option(help="File name stem.")] = "placement",
 ) -> None:
     """Where the graph agent's nodes are (Fig. 2's claims): shares near the optimal route,
@@ -658,34 +863,45 @@ def placement(
     import pandas as pd
 
     from graphrl.analysis import placement as pl
+    from graphrl.app import outputs
     from graphrl.app.main import build_run_task, load_run
-    from graphrl.files import write_text
+    from graphrl.app.progress import Steps
+    from graphrl.files import write_table, write_text
     from graphrl.params import ConfigError
 
     runs = sorted({f.parent for p in paths for f in Path(p).rglob("graph_nodes.parquet")
                    if (f.parent / "run.json").exists()})
     if not runs:
         fail(f"no finished graph runs under: {', '.join(map(str, paths))}")
+    out = _claim_out(out, paths, "placement", [f"{name}_summary.md", f"{name}.parquet",
+                                               f"{name}.png"])
     rows, uniform, routes = [], {}, {}
-    for run in runs:
-        try:
-            cfg, meta = load_run(run)
-        except ConfigError as err:
-            fail(str(err))
-        if meta["task"] not in routes:
-            task = build_run_task(cfg, label=meta["task"])
-            p = task.prior
-            route = pl.optimal_route(task.cost_rate, p.goal.signed_distance, p.lo, p.hi,
-                                     p.start, task.blocked, in_goal=p.in_goal, v_max=p.v_max)
-            routes[meta["task"]] = (route, task.cost_rate)
-            uniform[meta["task"]] = pl.area_shares(*routes[meta["task"]], p.lo, p.hi)
-        rows += [r | {"run_dir": str(run)} for r in pl.placement_rows(run, *routes[meta["task"]])]
+    with Steps("placement", len(runs)) as steps:
+        for run in runs:
+            steps.step(str(run))
+            try:
+                cfg, meta = load_run(run)
+            except ConfigError as err:
+                fail(str(err))
+            if meta["task"] not in routes:
+                task = build_run_task(cfg, label=meta["task"])
+                p = task.prior
+                # the route of a task config is computed once (a minute), then read
+                stored = meta.get("config")
+                task_cfg = stored.get("task", {}) if isinstance(stored, dict) else {}
+                route = pl.cached_route(task, task_cfg, pl.ROUTE_CACHE, steps.note)
+                routes[meta["task"]] = (route, task.cost_rate)
+                uniform[meta["task"]] = pl.area_shares(*routes[meta["task"]], p.lo, p.hi)
+            rows += [r | {"run_dir": str(run)}
+                     for r in pl.placement_rows(run, *routes[meta["task"]])]
     df = pd.DataFrame(rows)
     parts = [pl.placement_markdown(df[df.task == t], uniform[t]) for t in sorted(uniform)]
     markdown = "\n\n".join(parts)
     write_text(markdown + "\n", out / f"{name}_summary.md")  # `graphrl report` collects it
-    df.to_parquet(out / f"{name}.parquet", index=False)
+    write_table(pl.placement_table(df), out / f"{name}.parquet")
     figures = pl.write_placement_figure(df, uniform, out, name)
+    outputs.record(out, "placement", [f"{name}_summary.md", f"{name}.parquet",
+                                      *(f.name for f in figures)])
     typer.echo(markdown)
     typer.echo(f"\nwrote {out / name}_summary.md, .parquet, " + ", ".join(f.name for f in figures))
 
@@ -693,8 +909,7 @@ def placement(
 @app.command()
 def gaps(
     paths: Annotated[list[Path], typer.Argument(help="Run or sweep directories.")],
-    out: Annotated[Path, typer.Option(help="Directory for the table and figure.")] = Path(
-        "outputs/figures"),
+    out: Annotated[Path | None, OUT] = None,
     name: Annotated[str, typer.Option(help="File name stem.")] = "gap_split",
     panels: Annotated[int, typer.Option(help="Runs drawn in the figure (the first ones).")] = 2,
 ) -> None:
@@ -707,6 +922,7 @@ def gaps(
     from graphrl.analysis.gap_split import GAP_SCHEMA
     from graphrl.analysis.plots import save_png_pdf
     from graphrl.app.main import build_run_task, load_run
+    from graphrl.app.progress import Steps
     from graphrl.files import read_json, read_parquet, write_table, write_text
     from graphrl.params import ConfigError
 
@@ -715,8 +931,10 @@ def gaps(
                    and "snapshots" not in f.parent.parts})
     if not runs:
         fail(f"no finished runs under: {', '.join(map(str, paths))}")
+    out = _claim_out(out, paths, "gaps", [f"{name}_summary.md", f"{name}.parquet",
+                                          f"{name}.png"])
     rows, drawn, tasks = [], [], {}
-    for run in runs:
+    for run in Steps("gaps", len(runs)).over(runs):  # each run's path refined: seconds
         try:
             cfg, meta = load_run(run)
             info = read_json(run / "run.json")
@@ -751,7 +969,8 @@ def gaps(
               f"{r.gap_percent:.2f} | {r.placement_percent:.2f} | {r.route_percent:.2f} |"
               for r in df.itertuples()]
     for (task, agent), g in df.groupby(["task", "agent"]):
-        lines.append(f"| **{task}** | **{agent}** | median of {len(g)} | | "
+        lines.append(f"| **{task}** | **{agent}** | median of the {len(g)} that reach the "
+                     "goal | | "
                      f"{g.gap_percent.median():.2f} | {g.placement_percent.median():.2f} | "
                      f"{g.route_percent.median():.2f} |")
     markdown = "\n".join(lines)
@@ -762,6 +981,9 @@ def gaps(
     written = []
     if drawn:
         written = [p.name for p in save_png_pdf(gs.gap_split_figure(drawn), out, name)]
+    from graphrl.app import outputs
+
+    outputs.record(out, "gaps", [f"{name}_summary.md", f"{name}.parquet", *written])
     typer.echo(markdown)
     typer.echo(f"\nwrote {out / name}_summary.md, .parquet" +
                "".join(f", {w}" for w in written))
@@ -795,6 +1017,7 @@ def report(
     from graphrl.analysis import report as rp
     from graphrl.analysis.pages import PageError
     from graphrl.app.main import build_run_task, load_run
+    from graphrl.app.progress import Notes
     from graphrl.app.upgrade import upgraded_config
     from graphrl.params import ConfigError
 
@@ -821,9 +1044,10 @@ def report(
                                                      resolve=False)
         return found
 
+    notes = Notes("report")  # a page takes a minute or more: what it is reading, computing
     ctx = rp.Context(runs, out, normalise=upgraded_config, task_of=task_of,
                      warn=lambda message: typer.echo(message, err=True), draw=figures,
-                     cache=Path("outputs/.cache/route"), presets=presets)
+                     cache=Path("outputs/.cache/route"), presets=presets, progress=notes)
     target = None if (readme if page == "results" else additions) == "none" else Path(
         readme if page == "results" else additions)
     try:
@@ -831,6 +1055,8 @@ def report(
         written = (rp.results(ctx, target) if page == "results" else rp.extras(ctx, target))
     except (PageError, ConfigError) as err:
         fail(str(err))
+    finally:
+        notes.close()
     typer.echo("wrote " + ", ".join(map(str, written)))
 
 

@@ -21,7 +21,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 from graphrl.agents import AGENTS
-from graphrl.params import ConfigError, build
+from graphrl.params import ConfigError, build, positive
 from graphrl.planners_known_map import PLANNERS
 from graphrl.tasks.base import ControllerParams, VariantParams
 from graphrl.tasks.registry import TASKS
@@ -41,6 +41,13 @@ class OracleConfig:
 class SnapshotConfig:
     times: list[float]  # training times at which to save the graph
     first_goal: bool    # also when the greedy policy first reaches the goal
+    # a graph agent's picture (its nodes, traversed edges and greedy path) every this many
+    # seconds of training time, for `graphrl animate`; None: none
+    every: float | None
+
+    def __post_init__(self) -> None:
+        if self.every is not None:
+            positive(self, "every")
 
 
 @dataclass
@@ -131,6 +138,10 @@ def plain(cfg: DictConfig | Any) -> Any:
 
 def _kind_of(group: dict[str, Any], registry: dict[str, Any], key: str) -> Any:
     kind = group.get("kind")
+    if kind is None and key == "task":  # a user's preset with only the keys it changes
+        raise ConfigError("task.kind", " is missing: a preset of your own starts from one of "
+                                       "graphrl's, e.g. `defaults: [puddle, _self_]` (or "
+                                       "arm3) and then gives only the keys it changes")
     if kind not in registry:
         raise ConfigError(f"{key}.kind", f"={kind!r} is not one of: {', '.join(registry)}")
     return registry[kind].params

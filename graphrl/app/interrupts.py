@@ -7,6 +7,20 @@ import contextlib
 import signal
 from collections.abc import Iterator
 
+# the signals that stopped the run, last one last (empty: none yet, or a Ctrl-C that came
+# before any handler was installed)
+_LAST: list[int] = []
+
+
+def exit_code() -> int:
+    """The shell's convention for a process stopped by a signal: 128 + its number (130 for
+    SIGINT, 143 for SIGTERM)."""
+    return 128 + (_LAST[-1] if _LAST else signal.SIGINT)
+
+
+def record(signum: int) -> None:
+    _LAST.append(int(signum))
+
 
 class Interrupted(KeyboardInterrupt):
     """A run stopped by SIGINT or SIGTERM, after writing what it had."""
@@ -21,6 +35,7 @@ def interrupts() -> Iterator[None]:
     """SIGTERM (and SIGINT, also where a launcher ignores it) raise KeyboardInterrupt, so a
     run can write what it has before it stops."""
     def handler(signum, frame):
+        record(signum)
         raise KeyboardInterrupt(signal.Signals(signum).name)
 
     try:

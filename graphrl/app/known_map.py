@@ -29,6 +29,7 @@ from graphrl.analysis.results import COMPLETED, INTERRUPTED, gap_percent_of, met
 from graphrl.app import config
 from graphrl.app.config import plain
 from graphrl.app.interrupts import Interrupted, interrupt_unwrapped
+from graphrl.app.reachable import check_episode_time_oracle
 from graphrl.app.run import TrainSummary, agent_label, optimal_return, oracle_warning, provenance
 from graphrl.files import write_json, write_table
 from graphrl.params import ConfigError
@@ -68,6 +69,7 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
 
     seed = int(cfg.seed)
     oracle = optimal_return(cfg, task)
+    check_episode_time_oracle(task, oracle)  # no path reaches the goal in the episode time
     warning = oracle_warning(oracle)
     if warning:
         print(warning, file=sys.stderr)
@@ -112,7 +114,7 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
         print(f"{curve}: after {p.planning_time:.1f} s of planning ("
               f"{p.planning_cpu_time:.1f} s CPU): return "
               f"{rows[-1]['eval_return']:.4f} replayed (planner's estimate "
-              f"{-p.planner_cost:.4f}), goal {'reached' if all(reached) else 'NOT reached'}",
+              f"{-p.planner_cost:.4f}), goal {'reached' if all(reached) else 'not reached'}",
               file=sys.stderr)
     wall = time.perf_counter() - wall0
     write_table(metrics_table(rows), out / "metrics.parquet")
@@ -127,7 +129,9 @@ def run_planner(cfg: DictConfig, out: Path, task: Task, params: OMPLPlannerParam
         "status": COMPLETED, "seed": seed, "task": task.name, "agent": curve,
         "known_map": True, "config": plain(cfg), "oracle": oracle_meta,
         "final_return": last["eval_return"],
-        "gap_percent": float(gap_percent_of(last["eval_return"], oracle["optimal_return"])),
+        # null when the goal is not reached: that return is no distance to the optimum
+        "gap_percent": (float(gap_percent_of(last["eval_return"], oracle["optimal_return"]))
+                        if last["eval_reached_goal"] else None),
         "reached_goal": last["eval_reached_goal"], "n_nodes": last["n_nodes"],
         "training_time": last["training_time"], "episodes": len(rows), "wall_time": wall,
         "planning_times": [p.planning_time for p in paths],

@@ -17,7 +17,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from graphrl import oracle as oracle_lib
-from graphrl.agents import agent_kind, make_agent, make_policy
+from graphrl.agents import AGENTS, agent_kind, make_agent, make_policy
 from graphrl.analysis.results import (
     COMPLETED,
     FAILED,
@@ -29,9 +29,11 @@ from graphrl.analysis.results import (
 )
 from graphrl.app import config
 from graphrl.app.config import CONF_DIR, SnapshotConfig, TrainConfig, plain
-from graphrl.app.interrupts import Interrupted, interrupt_unwrapped, interrupts
+from graphrl.app.interrupts import Interrupted, exit_code, interrupt_unwrapped, interrupts
 from graphrl.app.known_map import run_planner
-from graphrl.app.progress import RunProgress
+from graphrl.app.layout import check_layout, check_schedules
+from graphrl.app.progress import RunProgress, compile_seconds
+from graphrl.app.reachable import check_episode_time, check_episode_time_oracle
 from graphrl.app.run import (
     TrainSummary,
     agent_label,
@@ -39,6 +41,7 @@ from graphrl.app.run import (
     oracle_warning,
     provenance,
 )
+from graphrl.app.snapshots import picture_tables, picture_times, snapshot_label
 from graphrl.app.upgrade import upgrade_config, upgraded_config
 from graphrl.files import RunFileError, read_json, read_parquet, write_json, write_table
 from graphrl.params import ConfigError
@@ -95,8 +98,9 @@ def _check_goal_in_box(task: Task) -> None:
                                            f"misses {box}; it must overlap the box")
 
 
-def check_config(cfg: DictConfig, task: Task | None = None) -> None:
-    """Build everything a run needs, so errors surface before any work is done."""
+def check_config(cfg: DictConfig, task: Task | None = None) -> list[str]:
+    """Build everything a run needs, so errors surface before any work is done; the
+    warnings about its layout (graphrl/app/layout.py), for the command line to print."""
     extra = sorted(set(cfg.keys()) - _TOP_KEYS - {"hydra"})
     if extra:
         raise ConfigError(extra[0], f" is not a key of the train config ('+' adds no new "
@@ -106,18 +110,24 @@ def check_config(cfg: DictConfig, task: Task | None = None) -> None:
         raise ConfigError("seed", f"={seed!r} is out of range: must be an integer >= 0")
     task = task if task is not None else build_run_task(cfg)
     _check_goal_in_box(task)
+    # an episode shorter than the straight line to the goal at v_max never reaches it
+    check_episode_time(task, config.variant_params(cfg).velocity_noise)
     oracle_lib.check_task(task)
+    warnings = check_layout(task, config.task_params(cfg))
     params = config.agent_params(cfg)
+    check_schedules(params)
     if is_planner(params):  # a known-map planner needs the optional package ompl
         require_ompl(params.name)
     config.budget(cfg)
     config.oracle_config(cfg)
     config.snapshot_config(cfg)
+    return warnings
 
 
 # what a run's result does not depend on: left out of the fingerprint that decides whether
-# a finished run may be skipped when its sweep is re-run
-RESUME_IGNORES = ("progress", "oracle.cache_dir")
+# a finished run may be skipped when its sweep is re-run (snapshots roll out on their own
+# generator)
+RESUME_IGNORES = ("progress", "oracle.cache_dir", "snapshots")
 
 
 def run_completed(run_dir: Path, cfg: DictConfig | dict) -> bool:
@@ -138,6 +148,33 @@ def run_completed(run_dir: Path, cfg: DictConfig | dict) -> bool:
     return fingerprint(stored, RESUME_IGNORES) == fingerprint(plain(cfg), RESUME_IGNORES)
 
 
+def blocking_run(run_dir: Path, cfg: DictConfig | dict, resumes_completed: bool) -> str | None:
+    """What training into run_dir would destroy, as the end of a one-line error, or None.
+
+    A directory without a run, or with an unfinished run (interrupted, failed, or no
+    run.json) of this same config, is free: training there resumes it. A completed run of
+    this config is free only where the command skips it (`resumes_completed`: a sweep's
+    job); a run of another config is never free.
+    """
+    run_dir = Path(run_dir)
+    path = run_dir / "run.json"
+    if not path.is_file():
+        return None  # no run, or a run killed before it wrote anything final
+    try:
+        meta = read_json(path)
+    except RunFileError:
+        return None  # a run.json cut short: nothing finished is there to lose
+    same = "config" in meta and fingerprint(upgraded_config(meta["config"]), RESUME_IGNORES) \
+        == fingerprint(plain(cfg), RESUME_IGNORES)
+    status = run_status(meta)
+    if status == COMPLETED and same:
+        return None if resumes_completed else f"{run_dir} holds a completed run of this config"
+    if status != COMPLETED and same:
+        return None
+    what = "a completed run" if status == COMPLETED else f"an unfinished run ({status})"
+    return f"{run_dir} holds {what} of another config"
+
+
 @dataclass
 class Learning:
     """A learning run, built from its config before any work is done: what `_train` trains
@@ -154,6 +191,7 @@ class Learning:
     label: str
     optimum: float  # the optimal return, the oracle's
     oracle_meta: dict  # run.json's account of that optimum
+    pictures: tuple[float, ...] = ()  # training times of the picture snapshots
 
 
 def run_train(cfg: DictConfig, output_dir: str | Path) -> TrainSummary:
@@ -186,9 +224,12 @@ def _build(cfg: DictConfig, out: Path, task: Task, params: Any) -> Learning:
     agent_rng, run_rng = np.random.default_rng(seed).spawn(2)
     agent = make_agent(params, task.prior, agent_rng)
     oracle = _optimum(cfg, out, task, seed)
-    return Learning(cfg, out, task, seed, agent, run_rng, config.budget(cfg),
-                    config.snapshot_config(cfg), agent_label(cfg, params.name),
-                    oracle["optimal_return"], _oracle_meta(oracle))
+    budget, snaps = config.budget(cfg), config.snapshot_config(cfg)
+    pictures = picture_times(snaps, budget.max_training_time,
+                             agent_kind(params) is AGENTS["graph"])
+    return Learning(cfg, out, task, seed, agent, run_rng, budget, snaps,
+                    agent_label(cfg, params.name), oracle["optimal_return"],
+                    _oracle_meta(oracle), tuple(pictures))
 
 
 def _optimum(cfg: DictConfig, out: Path, task: Task, seed: int) -> dict:
@@ -202,6 +243,7 @@ def _optimum(cfg: DictConfig, out: Path, task: Task, seed: int) -> dict:
                     "training_time": 0.0, "episodes": 0}, out / "run.json")
         raise Interrupted(f"interrupted: {out}: while computing the oracle, before training "
                           "(run.json status: interrupted, training time 0 s)") from None
+    check_episode_time_oracle(task, oracle)  # the optimal cost bounds every path's time too
     warning = oracle_warning(oracle)
     if warning:
         print(warning, file=sys.stderr)
@@ -230,7 +272,7 @@ def _train(run: Learning) -> tuple[RunResult, float]:
         with interrupt_unwrapped():
             result = train(run.task, run.agent, run.budget, run.seed, run.run_rng, run.optimum,
                            run.label, on_eval=on_eval, on_episode=lambda: bar.update(run.agent),
-                           snapshot_times=list(run.snapshots.times),
+                           snapshot_times=[*run.snapshots.times, *run.pictures],
                            on_snapshot=partial(_write_snapshot, run))
     except KeyboardInterrupt:
         bar.close()
@@ -245,7 +287,8 @@ def _progress(run: Learning) -> RunProgress:
     (whose workers' bars would overwrite each other)."""
     return RunProgress(bool(run.cfg.progress), run.budget.max_training_time,
                        run.budget.max_episodes, f"{run.task.name}/{run.label} seed {run.seed}",
-                       bar=sys.stderr.isatty() and not _multirun())
+                       bar=sys.stderr.isatty() and not _multirun(),
+                       compiling=compile_seconds(config.agent_params(run.cfg)))
 
 
 def _write_snapshot(run: Learning, name: str, path: Rollout) -> None:
@@ -253,11 +296,13 @@ def _write_snapshot(run: Learning, name: str, path: Rollout) -> None:
     if name == "first_goal" and not run.snapshots.first_goal:
         return  # only when asked for
     where = run.out / "snapshots" / name
-    for key, table in run.agent.tables().items():
+    picture = name in {snapshot_label(t) for t in run.pictures}
+    tables = run.agent.tables()
+    for key, table in (picture_tables(tables) if picture else tables).items():
         write_table(table, where / f"{key}.parquet")
     write_table(path.table(), where / "best_path.parquet")
     write_json({"training_time": run.agent.training_time, "episode": run.agent.episode,
-                "return": path.ret, "reached_goal": path.reached_goal},
+                "return": path.ret, "reached_goal": path.reached_goal, "picture": picture},
                where / "snapshot.json")
 
 
@@ -301,8 +346,9 @@ def _meta(run: Learning, status: str, rows: list[dict], wall: float) -> dict:
         "status": status, "seed": run.seed, "task": run.task.name, "agent": run.label,
         "config": plain(run.cfg), "oracle": run.oracle_meta,
         "final_return": last.get("eval_return"),
+        # null when the goal is not reached: that return is cut off, no distance to the optimum
         "gap_percent": (float(gap_percent_of(last["eval_return"], run.optimum))
-                        if last else None),
+                        if last and last.get("eval_reached_goal") else None),
         "reached_goal": last.get("eval_reached_goal"), "n_nodes": last.get("n_nodes"),
         "training_time": run.agent.training_time, "episodes": run.agent.episode,
         "wall_time": wall, **provenance(),
@@ -429,9 +475,8 @@ def train_main(cfg: DictConfig) -> float | None:
                 s = run_train(cfg, out)
         except Interrupted as err:
             print(err.message, file=sys.stderr)
-            raise SystemExit(130) from None
-    print(f"{s.run_dir}: return {s.final_return:.4f} (optimum {s.optimal_return:.4f}, "
-          f"gap {s.gap_percent:.2f} %), goal {'reached' if s.reached_goal else 'NOT reached'}, "
+            raise SystemExit(exit_code()) from None
+    print(f"{s.run_dir}: {s.outcome()}, "
           + (f"{s.n_nodes} tree nodes, {s.episodes} planning budgets, planning time "
              f"{s.training_time:.0f} s (a known-map planner, not a learner), "
              if s.known_map else

@@ -18,11 +18,12 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from graphrl import oracle as oracle_lib
-from graphrl.analysis.results import gap_percent_of
+from graphrl.analysis.results import NOT_REACHED, gap_percent_of
 from graphrl.app import config
 from graphrl.app.config import plain
 from graphrl.app.provenance import float_environment
 from graphrl.files import RunFileError, read_json
+from graphrl.oracle import progress as oracle_progress
 from graphrl.tasks.registry import Task
 
 
@@ -54,23 +55,46 @@ def optimal_return(cfg: DictConfig, task: Task) -> dict:
     cache.mkdir(parents=True, exist_ok=True)
     entry = oracle_lib.cache_path(task, spec, cache, resolutions)
     with open(cache / f".{entry.stem}.lock", "a") as f:
-        fcntl.flock(f, fcntl.LOCK_EX)
+        _lock(f, task.name)
         try:
-            if not entry.exists():
-                # the arm's takes minutes: say what is being computed (stdout and the log)
-                logging.getLogger("graphrl.oracle").info(
-                    "oracle: the optimal return of %s by fast marching on %s grids%s, then "
-                    "cached in %s", task.name, "/".join(map(str, resolutions)),
-                    " and path refinement" if task.blocked is not None else "", cache)
-            else:
+            if entry.exists():
                 try:
                     read_json(entry)
                 except RunFileError as err:  # a broken cache entry is computed again
                     print(f"warning: oracle cache {err}: computing it again", file=sys.stderr)
                     entry.unlink()
+            if not entry.exists():
+                _announce_oracle(task, resolutions, cache)
             return oracle_lib.cached(task, spec, cache, resolutions)
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def _lock(f, name: str) -> None:
+    """The cache entry's lock; a job that finds another one computing it says it waits."""
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        print(f"oracle: another process is computing the optimal return of {name}: waiting "
+              "for it", file=sys.stderr)
+        fcntl.flock(f, fcntl.LOCK_EX)
+
+
+def _announce_oracle(task: Task, resolutions: tuple[int, ...], cache: Path) -> None:
+    """A cache miss (the first use of a task config): its expected time on stderr before it
+    starts (the arm's takes minutes; not when it is expected to take under a second, e.g.
+    the coarse grids of a test), and what is computed in the log, where its stages follow
+    with the time taken."""
+    expected = oracle_progress.expected_seconds(task, resolutions)
+    if expected is not None and expected >= oracle_progress.ANNOUNCE_SECONDS:
+        print(f"oracle: first use of task {task.name}: computing its optimal return, "
+              f"expected to take about {oracle_progress.duration(expected)} on a free core "
+              f"(longer while other jobs share the cores); then cached in {cache}",
+              file=sys.stderr, flush=True)
+    logging.getLogger("graphrl.oracle").info(
+        "oracle: the optimal return of %s by fast marching on %s grids%s", task.name,
+        "/".join(map(str, resolutions)),
+        " and path refinement" if task.blocked is not None else "")
 
 
 def oracle_warning(oracle: dict) -> str | None:
@@ -122,5 +146,17 @@ class TrainSummary:
     known_map: bool = False  # a known-map planner's run: budgets and planning time
 
     @property
-    def gap_percent(self) -> float:
+    def gap_percent(self) -> float | None:
+        """None when the goal is not reached: a return cut off by the episode time is no
+        distance to the optimum."""
+        if not self.reached_goal:
+            return None
         return float(gap_percent_of(self.final_return, self.optimal_return))
+
+    def outcome(self) -> str:
+        """The final line's first part: the return, and the gap only where there is one."""
+        if self.gap_percent is None:
+            return (f"return {self.final_return:.4f} (optimum {self.optimal_return:.4f}), "
+                    f"{NOT_REACHED}")
+        return (f"return {self.final_return:.4f} (optimum {self.optimal_return:.4f}, gap "
+                f"{self.gap_percent:.2f} %), goal reached")

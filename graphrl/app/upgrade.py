@@ -24,6 +24,8 @@ def upgrade_config(cfg: DictConfig) -> DictConfig:
         del cfg["schedule"]
     cfg.controller.pop("name", None)
     cfg.train.setdefault("eval_every_time", None)  # runs from before it: episodes only
+    if "snapshots" in cfg:
+        cfg.snapshots.setdefault("every", None)  # runs from before it: no picture snapshots
     if cfg.agent.get("kind") == "graph":
         if "additions" not in cfg.agent:
             cfg.agent = _nested_additions(plain(cfg.agent))

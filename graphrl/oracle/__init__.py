@@ -28,6 +28,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from graphrl.files import write_json
+from graphrl.oracle import progress
 from graphrl.oracle.fmm import oracle_return
 from graphrl.oracle.optimise import MARGIN, optimise_path
 from graphrl.oracle.path import descend, refine, resample
@@ -194,7 +195,8 @@ def compute(task: Task, resolutions: Sequence[int] = DEFAULT_RESOLUTIONS) -> dic
     products over as many threads as the process may use, and sums them in another order
     with each count, so the reference would depend on the cores (measured on the arm:
     -1.3331798 on 2 threads, -1.3331802 on one)."""
-    with threadpool_limits(limits=1):
+    # its lines say how long it has taken and is expected to take
+    with threadpool_limits(limits=1), progress.clock(progress.expected_seconds(task, resolutions)):
         return _compute(task, resolutions)
 
 

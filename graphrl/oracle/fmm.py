@@ -302,6 +302,8 @@ def oracle_return(
     times = []
     log = logging.getLogger("graphrl.oracle")  # a long solve says where it is
     for k, shp in enumerate(shapes):
+        log.info("oracle: fast marching, grid %d of %d (%s, %.1f M nodes)...", k + 1,
+                 len(shapes), "x".join(map(str, shp)), np.prod(shp) / 1e6)
         t0 = time.perf_counter()
         T, axes = solve_near_start(cost_rate, goal_signed_distance, lo_a, hi_a, shp, blocked,
                                    x0, times[-1] if times else None)

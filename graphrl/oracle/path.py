@@ -65,7 +65,11 @@ def _segment_points(a: np.ndarray, b: np.ndarray, resolution: float) -> tuple[np
     length = np.linalg.norm(b - a, axis=1)
     n = np.maximum(1, np.ceil(length / resolution).astype(int))
     seg = np.repeat(np.arange(len(a)), n + 1)
-    frac = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in n])
+    # np.linspace(0, 1, k + 1) of every segment at once, bit for bit: j * (1 / k), the
+    # last point exactly 1 (a loop of linspace calls took most of a route's refinement)
+    first = np.cumsum(n + 1) - (n + 1)
+    frac = (np.arange(len(seg)) - first[seg]).astype(float) * (1.0 / n)[seg]
+    frac[first + n] = 1.0
     pts = a[seg] + frac[:, None] * (b - a)[seg]
     return pts, seg, length / n
 

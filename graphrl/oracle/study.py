@@ -21,7 +21,7 @@ import numpy as np
 
 from graphrl.oracle.fmm import interpolate, solve_near_start
 from graphrl.oracle.path import descend
-from graphrl.oracle.progress import log
+from graphrl.oracle.progress import NODE_SECONDS_OBSTACLES, duration, log
 
 
 def corridor_box(path: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -50,6 +50,7 @@ def subbox_study(task: Any, path: np.ndarray, spacings: Sequence[float],
     """
     prior = task.prior
     lo, hi = corridor_box(path, prior.lo, prior.hi, pad)
+    _announce(lo, hi, spacings)
     rows = []
     for h in spacings:
         top, shape = grid_for_spacing(lo, hi, float(h))
@@ -74,6 +75,13 @@ def subbox_study(task: Any, path: np.ndarray, spacings: Sequence[float],
                  len(spacings), h, "x".join(map(str, shape)), rows[-1]["seconds"])
         del T, axes
     return rows
+
+
+def _announce(lo: np.ndarray, hi: np.ndarray, spacings: Sequence[float]) -> None:
+    """The corridor grids' size and expected time, now that their box is known."""
+    nodes = sum(int(np.prod(grid_for_spacing(lo, hi, float(h))[1])) for h in spacings)
+    log.info("oracle: %d corridor grids, %.1f M nodes in all, expected about %s", len(spacings),
+             nodes / 1e6, duration(nodes * NODE_SECONDS_OBSTACLES))
 
 
 def richardson(spacings: Sequence[float], values: Sequence[float]) -> dict[str, float]:

@@ -47,6 +47,9 @@ class Task:
     # the oracle's grid spacings in a box around the optimised path, and the box's padding
     oracle_corridor: tuple[float, ...] = ()
     oracle_corridor_pad: float = 0.2
+    # an upper bound of cost_rate over the box (None: unknown); hidden: with the optimal
+    # return it bounds how fast any path can reach the goal (graphrl/app/reachable.py)
+    max_cost_rate: float | None = None
 
     def environment(self, rng: np.random.Generator) -> EnvironmentInterface:
         return EnvironmentInterface(self.make_world(rng))
@@ -89,10 +92,14 @@ def build_puddle(p: PuddleTaskParams, controller: ControllerParams, variant: Var
         return PuddleWorld(start=start, rng=rng, velocity_noise=variant.velocity_noise, lo=lo,
                            hi=hi, puddles=puddles, penalty=p.penalty, combine=p.combine)
 
+    # the depth of a puddle is at most its radius (on its segment)
+    radii = [q.radius for q in puddles] or [0.0]
+    deepest = max(radii) if p.combine == "max" else sum(radii)
     return Task(name=name, prior=prior, max_episode_time=p.max_episode_time,
                 make_world=make_world,
                 cost_rate=lambda pts: puddle_cost_rate(pts, puddles, p.penalty, p.combine),
-                oracle_resolutions=tuple(p.oracle_grids))
+                oracle_resolutions=tuple(p.oracle_grids),
+                max_cost_rate=1.0 + p.penalty * deepest)
 
 
 def build_arm(p: ArmTaskParams, controller: ControllerParams, variant: VariantParams,

@@ -1,0 +1,99 @@
+"""A user's mistakes on the command line, each turned into one line that says the fix: a
+mistyped key or preset ("did you mean ...?"), a config directory that is not there, a run
+directory that cannot be made."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from pathlib import Path
+from typing import Any
+
+_NO_KEY = re.compile(r"Could not override '([^']+)'")
+_NO_OPTION = re.compile(r"Could not find '([^']+)/([^'/]+)'")
+
+
+def _nearest(word: str, candidates: list[str], n: int = 3) -> list[str]:
+    return difflib.get_close_matches(word, sorted(set(candidates)), n=n, cutoff=0.6)
+
+
+def dotted_keys(node: Any, prefix: str = "") -> list[str]:
+    """Every key of a plain (nested dict) config, dotted: `task.penalty`, ..."""
+    out = []
+    items = node.items() if isinstance(node, dict) else (
+        enumerate(node) if isinstance(node, list) else ())
+    for key, value in items:
+        full = f"{prefix}.{key}" if prefix else str(key)
+        out += [full, *dotted_keys(value, full)]
+    return out
+
+
+def mistyped_key(err: BaseException, overrides: list[str], keys: list[str],
+                 groups: list[str]) -> str | None:
+    """Hydra's "Could not override 'task.penalt'. To append to your config use +..." as one
+    line naming the nearest keys of the composed config (`keys`, dotted) or config groups,
+    instead of the `+` Hydra offers (graphrl refuses keys its schemas lack)."""
+    m = _NO_KEY.search(str(err))
+    if not m:
+        return None
+    key = m.group(1)
+    given = next((o for o in overrides if o.split("=", 1)[0].lstrip("+~") == key), key)
+    parent, _, leaf = key.rpartition(".")
+    if parent and any(k == parent for k in keys):  # a known node: its own keys only
+        siblings = [k.rpartition(".")[2] for k in keys if k.rpartition(".")[0] == parent]
+        near = [f"{parent}.{k}" for k in _nearest(leaf, siblings)]
+        allowed = f"; {parent} has: {', '.join(sorted(set(siblings)))}"
+    else:
+        top = [k for k in keys if "." not in k] + groups
+        near = _nearest(key, top if not parent else keys)
+        allowed = f"; the config's top-level keys and groups: {', '.join(sorted(set(top)))}" \
+            if not parent else ""
+    hint = f": did you mean {' or '.join(near)}?" if near else allowed
+    return f"{given}: {key} is not a key of the config{hint}"
+
+
+def mistyped_option(err: BaseException) -> str | None:
+    """Hydra's "Could not find 'task/mymaze'" with the nearest preset of that group."""
+    text = str(err)
+    m = _NO_OPTION.search(text)
+    if not m:
+        return None
+    group, name = m.group(1), m.group(2)
+    listed = text.split("Available options in", 1)
+    options = []
+    if len(listed) == 2:
+        for line in listed[1].splitlines()[1:]:
+            if not line.startswith("\t") or line.strip().startswith("provider="):
+                break
+            options.append(line.strip())
+    options = [o for o in options if not o.endswith("_schema")]
+    near = _nearest(name, options)
+    hint = f"did you mean {' or '.join(f'{group}={n}' for n in near)}? " if near else ""
+    return (f"{group}={name}: no such preset in the config group {group!r}; {hint}"
+            f"available: {', '.join(options) or 'none'} (your own presets: --config-dir DIR "
+            f"with DIR/{group}/{name}.yaml)")
+
+
+def missing_config_dirs(search: list[str]) -> str | None:
+    """A `--config-dir` (or a `file://` entry of hydra.searchpath) that is not a directory:
+    Hydra only warns and then reports every preset of it as missing."""
+    for entry in search:
+        if not entry.startswith("file://"):
+            continue
+        path = Path(entry.removeprefix("file://"))
+        if not path.is_dir():
+            what = "is a file" if path.exists() else "does not exist"
+            return (f"--config-dir {str(path)!r} {what}: give the directory that holds your "
+                    "own config groups (e.g. my_conf/ with my_conf/task/mymaze.yaml)")
+    return None
+
+
+def unwritable_dir(key: str, directory: str) -> str | None:
+    """Make the run or sweep directory now (Hydra would, with a traceback if it cannot)."""
+    try:
+        Path(directory).mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        reason = err.strerror or type(err).__name__
+        return (f"{key}={directory!r} cannot be created ({reason}): give a directory "
+                "you can write to")
+    return None
