@@ -668,6 +668,24 @@ def _collect(paths: list[Path], include_unfinished: bool):
     return runs
 
 
+def _run_figures(draw, runs: list[Path], out: Path, stem: str, title: str | None,
+                 include_unfinished: bool) -> list[Path]:
+    """`draw(task, run, out, stem, title)` for each run: one file per run when several are
+    given (they would overwrite one another), named after the run."""
+    from graphrl.app.main import build_run_task, load_run
+    from graphrl.params import ConfigError
+
+    figures = []
+    for p in runs:
+        try:
+            cfg, meta = load_run(p, unfinished_ok=include_unfinished)
+            figures += draw(build_run_task(cfg, label=meta["task"]), p, out,
+                            stem if len(runs) == 1 else f"{stem}_{p.name}", title)
+        except ConfigError as err:
+            fail(str(err))
+    return figures
+
+
 OUT = typer.Option("--out", help="Directory for the figures and tables (default: figures/ "
                                   "inside the one run or sweep directory given, else inside "
                                   "the directory that holds all the paths).")
@@ -727,7 +745,6 @@ def plot(
         summary_table,
     )
     from graphrl.files import write_table, write_text
-    from graphrl.params import ConfigError
 
     runs = _collect(paths, include_unfinished)
     if name is None:
@@ -743,31 +760,16 @@ def plot(
     snapshot_runs = [p for p in paths if (p / "snapshots").is_dir()
                      and (p / "graph_nodes.parquet").exists()
                      and (p / "run.json").exists() and str(p) in plotted]
-    for p in snapshot_runs:
-        from graphrl.analysis.graph_plots import write_graph_figure
-        from graphrl.app.main import build_run_task, load_run
+    from graphrl.analysis.final_plots import write_final_figure
+    from graphrl.analysis.graph_plots import write_graph_figure
 
-        stem = f"{name}_graph" if len(snapshot_runs) == 1 else f"{name}_graph_{p.name}"
-        try:
-            cfg, meta = load_run(p, unfinished_ok=include_unfinished)
-            figures += write_graph_figure(build_run_task(cfg, label=meta["task"]), p, out,
-                                          stem, title)
-        except ConfigError as err:
-            fail(str(err))
+    figures += _run_figures(write_graph_figure, snapshot_runs, out, f"{name}_graph", title,
+                            include_unfinished)
     # and every run given as a path: its final graph (or its greedy path) over the world
     final_runs = [p for p in paths if (p / "best_path.parquet").exists()
                   and (p / "run.json").exists() and str(p) in plotted]
-    for p in final_runs:
-        from graphrl.analysis.final_plots import write_final_figure
-        from graphrl.app.main import build_run_task, load_run
-
-        stem = f"{name}_final" if len(final_runs) == 1 else f"{name}_final_{p.name}"
-        try:
-            cfg, meta = load_run(p, unfinished_ok=include_unfinished)
-            figures += write_final_figure(build_run_task(cfg, label=meta["task"]), p, out,
-                                          stem, title)
-        except ConfigError as err:
-            fail(str(err))
+    figures += _run_figures(write_final_figure, final_runs, out, f"{name}_final", title,
+                            include_unfinished)
     summary = agent_summary(runs)
     markdown = summary_markdown(summary)
     write_table(summary_table(summary), out / f"{name}_summary.parquet")
@@ -805,7 +807,7 @@ def animate(
         fail(f"--fps {fps:g} and --dpi {dpi} must be > 0")
     if not run_dir.is_dir():
         fail(f"run directory {str(run_dir)!r} does not exist")
-    path = (run_dir / "figures" if out is None else out) / f"{name}.{fmt}"
+    path = _claim_out(out, [run_dir], "animate", [f"{name}.{fmt}"]) / f"{name}.{fmt}"
     try:
         check_format(fmt)
         cfg, meta = load_run(run_dir)
@@ -817,6 +819,9 @@ def animate(
                             fmt)
     except (AnimationError, ConfigError) as err:
         fail(str(err))
+    from graphrl.app import outputs
+
+    outputs.record(path.parent, "animate", [path.name])
     typer.echo(f"wrote {path} ({n} frames, {path.stat().st_size / 1024:.0f} KB)")
 
 
