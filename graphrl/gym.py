@@ -45,6 +45,7 @@ import yaml
 from gymnasium import spaces
 
 from graphrl.params import ConfigError, build
+from graphrl.reachable import check_episode_time
 from graphrl.tasks.base import (
     ControllerParams,
     EnvironmentInterface,
@@ -95,7 +96,11 @@ def make_task(preset: str, **kwargs: Any) -> Task:
     controller = build(ControllerParams, controller, "control_interval")
     variant = VariantParams(name="none", velocity_noise=float(kwargs.get("velocity_noise", 0.0)),
                             known_goal=True)
-    return build_task(params, controller, variant, preset)
+    task = build_task(params, controller, variant, preset)
+    # an episode too short for any path to the goal would score nothing: refused, as in
+    # `graphrl train`
+    check_episode_time(task, variant.velocity_noise)
+    return task
 
 
 class GraphrlEnv(gymnasium.Env):

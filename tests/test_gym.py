@@ -62,6 +62,9 @@ def test_layout_by_keywords_and_bad_keyword():
         gym.make("graphrl/PuddleWorld-v0", penalty=-1.0)
     with pytest.raises(ValueError, match="wall"):
         gym.make("graphrl/PuddleWorld-v0", wall=3)
+    # an episode shorter than the straight line to the goal at v_max
+    with pytest.raises(ValueError, match=r"max_episode_time=0.1 is below the optimal path"):
+        gym.make("graphrl/PuddleWorld-v0", max_episode_time=0.1)
 
 
 def test_seeding_the_noise():

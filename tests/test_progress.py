@@ -29,12 +29,14 @@ def test_plain_lines_name_episode_time_return_nodes(caplog):
     caplog.set_level(logging.INFO, logger="graphrl.progress")
     p = RunProgress(True, max_training_time=100, max_episodes=1000, label="puddle/graph seed 0",
                     bar=False, interval=0.0)
-    p.update(agent(5, 25.0), {"eval_return": -1.25})
+    p.update(agent(4, 20.0), {"eval_return": -20.0, "eval_reached_goal": False})
+    p.update(agent(5, 25.0), {"eval_return": -1.25, "eval_reached_goal": True})
     p.close(agent(6, 30.0))
     lines = [r.getMessage() for r in caplog.records]
     assert lines[0].startswith("puddle/graph seed 0: started")
-    assert "25 %" in lines[1] and "episode 5" in lines[1] and "25.0 s" in lines[1]
-    assert "return  -1.2500" in lines[1] and "nodes 7" in lines[1]
+    assert "return -20.0000 (goal not reached)" in lines[1]
+    assert "25 %" in lines[2] and "episode 5" in lines[2] and "25.0 s" in lines[2]
+    assert "return  -1.2500  nodes 7" in lines[2]  # at the goal: no mark
     assert "30 %" in lines[-1] and "episode 6" in lines[-1]
 
 

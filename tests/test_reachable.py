@@ -17,7 +17,8 @@ from typer.testing import CliRunner
 from graphrl.app import config
 from graphrl.app.cli import app
 from graphrl.app.main import CONF_DIR, build_run_task, check_config
-from graphrl.app.reachable import (
+from graphrl.params import ConfigError
+from graphrl.reachable import (
     NOISE_SIGMAS,
     ORACLE_MARGIN,
     check_episode_time,
@@ -25,7 +26,6 @@ from graphrl.app.reachable import (
     cost_bound_time,
     straight_line_time,
 )
-from graphrl.params import ConfigError
 
 
 def test_the_straight_line_is_the_distance_to_the_goal_at_v_max(compose_cfg):

@@ -251,9 +251,9 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
 
     from graphrl.app.config import plain
     from graphrl.app.main import blocking_run, run_completed
-    from graphrl.app.reachable import check_episode_time_oracle
     from graphrl.app.run import optimal_return, task_spec
     from graphrl.params import ConfigError
+    from graphrl.reachable import check_episode_time_oracle
 
     setup_globals()
     params = [f"{k}={v}" for k, v in (master.hydra.sweeper.params or {}).items()]

@@ -29,12 +29,12 @@ from graphrl.analysis.results import COMPLETED, INTERRUPTED, gap_percent_of, met
 from graphrl.app import config
 from graphrl.app.config import plain
 from graphrl.app.interrupts import Interrupted, interrupt_unwrapped
-from graphrl.app.reachable import check_episode_time_oracle
 from graphrl.app.run import TrainSummary, agent_label, optimal_return, oracle_warning, provenance
 from graphrl.files import write_json, write_table
 from graphrl.params import ConfigError
 from graphrl.planners_known_map import OMPLPlannerParams, label, require_ompl
 from graphrl.planners_known_map.policy import PATH_TABLE, WaypointPolicy
+from graphrl.reachable import check_episode_time_oracle
 from graphrl.tasks.registry import Task
 from graphrl.training import rollout
 

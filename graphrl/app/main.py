@@ -33,7 +33,6 @@ from graphrl.app.interrupts import Interrupted, exit_code, interrupt_unwrapped, 
 from graphrl.app.known_map import run_planner
 from graphrl.app.layout import check_layout, check_schedules
 from graphrl.app.progress import RunProgress, compile_seconds
-from graphrl.app.reachable import check_episode_time, check_episode_time_oracle
 from graphrl.app.run import (
     TrainSummary,
     agent_label,
@@ -48,6 +47,7 @@ from graphrl.params import ConfigError
 from graphrl.planners_known_map import is_planner, require_ompl
 from graphrl.planners_known_map.policy import PATH_TABLE
 from graphrl.planners_known_map.policy import policy_from_tables as planned_policy
+from graphrl.reachable import check_episode_time, check_episode_time_oracle
 from graphrl.tasks.goals import Box, Disk, HalfPlane
 from graphrl.tasks.registry import Task, build_task
 from graphrl.training import Agent, Budget, Rollout, RunResult, rollout, train

@@ -111,6 +111,7 @@ class RunProgress:
         self.max_training_time, self.max_episodes = max_training_time, max_episodes
         self.label, self.interval = label, interval
         self.last_return = float("nan")
+        self.last_reached = False  # whether that greedy rollout reached the goal
         self.wall0 = self.last_line = time.perf_counter()
         self.bar = None
         if not enabled:
@@ -156,14 +157,18 @@ class RunProgress:
 
     def status(self, agent) -> str:
         nodes = agent.size()[0]
+        # a return that misses the goal is cut off by the episode time: marked as such
+        missed = "" if self.last_reached or self.last_return != self.last_return else \
+            " (goal not reached)"
         return (f"episode {agent.episode}  training time {agent.training_time:7.1f} s  "
-                f"return {self.last_return:8.4f}  nodes {nodes}")
+                f"return {self.last_return:8.4f}{missed}  nodes {nodes}")
 
     def update(self, agent, row: dict | None = None) -> None:
         if not self.enabled:
             return
         if row is not None:
             self.last_return = row["eval_return"]
+            self.last_reached = bool(row.get("eval_reached_goal", False))
         if self.bar is not None:
             self.bar.update(self.task, completed=self.fraction(agent), status=self.status(agent))
             return
