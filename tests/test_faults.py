@@ -530,9 +530,21 @@ def _env() -> dict:
 
 @pytest.mark.slow
 def test_failing_job_does_not_take_the_others_down(tmp_path):
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from graphrl.app.config import CONF_DIR
+
     sweep = tmp_path / "sweep"
-    # job 1 cannot write its metrics (a directory is in the way): a failure at run time
+    # job 1 cannot write its metrics (a directory is in the way): a failure at run time.
+    # The job's own Hydra snapshot beside it makes the directory what a killed run of this
+    # config left, which the pre-check lets the job take over
     (sweep / "1_graph_s1" / "metrics.parquet").mkdir(parents=True)
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        job = compose("train", overrides=["seed=1", "train.max_training_time=10",
+                                          *fast(tmp_path)])
+    (sweep / "1_graph_s1" / ".hydra").mkdir()
+    OmegaConf.save(job, sweep / "1_graph_s1" / ".hydra" / "config.yaml", resolve=True)
     proc = graphrl("train", "-m", "seed=0,1,2", "train.max_training_time=10",
                    f"hydra.sweep.dir={sweep}", *fast(tmp_path), cwd=tmp_path, env=_env())
     assert proc.returncode == 2, proc.stderr

@@ -176,7 +176,6 @@ def test_training_into_a_finished_run_refuses_unless_overwrite(finished):
     one_error(train(f"hydra.run.dir={run}", *overrides, "seed=1"),
               f"{run} holds a completed run of another config")
     assert (run / "metrics.parquet").read_bytes() == before
-    assert precheck("train", [f"hydra.run.dir={run}", *overrides], overwrite=True) is None
 
 
 def test_an_unfinished_run_of_the_same_config_is_resumed(finished, tmp_path):
@@ -241,3 +240,69 @@ def test_no_analysis_command_writes_over_another_s_file(finished, tmp_path):
     again = CliRunner().invoke(app, ["plot", str(run), "--out", str(out), "--name", "mine"])
     assert again.exit_code == 0, again.stderr
     assert outputs.clash(out, "plot", ["mine_summary.md"]) is None  # its own: rewritten
+
+
+def test_a_directory_of_other_files_is_not_a_run_to_overwrite(finished, tmp_path):
+    overrides, _ = finished
+    mine = tmp_path / "mine"
+    (mine / "snapshots").mkdir(parents=True)
+    (mine / "snapshots" / "notes.txt").write_text("precious\n")
+    (mine / "metrics.parquet").write_text("data\n")
+    one_error(train(f"hydra.run.dir={mine}", *overrides),
+              f"{mine} holds files that are not a run of this config (metrics.parquet, "
+              "snapshots)")
+    assert (mine / "snapshots" / "notes.txt").read_text() == "precious\n"
+
+
+def test_a_time_stamped_run_dir_of_the_user_is_checked_too(finished, tmp_path):
+    import shutil
+
+    overrides, run = finished
+    day = tmp_path / "daily"
+    stamp = subprocess.run(["date", "-u", "+%Y"], capture_output=True, text=True).stdout.strip()
+    shutil.copytree(run, day / stamp)
+    one_error(train("hydra.run.dir=" + str(day) + "/${now:%Y}", *overrides, "seed=2"),
+              "holds a completed run of another config")
+
+
+def test_overwrite_clears_the_old_run_s_tables(finished, tmp_path):
+    import shutil
+
+    overrides, run = finished
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    (copy / "figures").mkdir(exist_ok=True)
+    (copy / "mine.txt").write_text("kept\n")
+    assert precheck("train", [f"hydra.run.dir={copy}", *overrides, "agent=ps_coarse"],
+                    overwrite=True) is None
+    assert not list(copy.glob("*.parquet")) and not (copy / "run.json").exists()
+    assert not (copy / "figures").exists() and (copy / "mine.txt").exists()
+
+
+def test_checking_a_run_dir_makes_no_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert precheck("train", fast(tmp_path)) is None  # the default, time-stamped
+    assert not (tmp_path / "outputs").exists()
+
+
+def test_the_pinned_sweep_dir_goes_among_the_overrides():
+    from graphrl.app.cli import _with_pin
+
+    pin = "hydra.sweep.dir='x'"
+    assert _with_pin(["-m", "seed=0,1", "--config-dir", "d"], ([], pin)) == \
+        ["-m", pin, "seed=0,1", "--config-dir", "d"]
+    assert _with_pin(["--config-dir", "d", "-m", "seed=0,1"], ([], pin)) == \
+        ["--config-dir", "d", "-m", pin, "seed=0,1"]
+    assert _with_pin(["-m", "--config-dir", "d"], ([], pin)) == ["-m", pin, "--config-dir", "d"]
+
+
+def test_out_into_a_run_directory_is_refused(finished, tmp_path):
+    _, run = finished
+    one_error(CliRunner().invoke(app, ["plot", str(run), "--out", str(run), "--name",
+                                       "metrics"]),
+              "is a run's own directory", f"{run / 'figures'}")
+
+
+def test_too_many_pictures_are_refused(tmp_path):
+    one_error(train("snapshots.every=0.001", *fast(tmp_path)),
+              "snapshots.every=0.001 would keep 900000 pictures", "allowed: >= 1 s")

@@ -58,11 +58,22 @@ def growth_frames(run_dir: Path) -> list[Frame]:
     """The frames of a run: its snapshots, then its end; AnimationError if it has none."""
     run_dir = Path(run_dir)
     if not (run_dir / "snapshots").is_dir() or not any((run_dir / "snapshots").iterdir()):
+        every = _snapshot_every(run_dir)
+        why = (f"its snapshots.every is {every:g} s, longer than it trained" if every else
+               "it was trained with snapshots.every=null")
         raise AnimationError(
-            f"{run_dir} has no snapshots (snapshots/): train it again with the default "
-            "snapshots.every (a picture every 75 s of training time), or with "
-            "snapshots.every=SECONDS or snapshots.times=[...]")
+            f"{run_dir} has no snapshots (snapshots/; {why}): train it again with "
+            "snapshots.every=SECONDS below its training time, or snapshots.times=[...]")
     return frames(run_dir)
+
+
+def _snapshot_every(run_dir: Path) -> float | None:
+    """The run's `snapshots.every` as run.json records it (None: off, or not recorded)."""
+    try:
+        every = read_json(Path(run_dir) / "run.json")["config"]["snapshots"].get("every")
+    except (KeyError, TypeError, AttributeError, OSError, ValueError):
+        return None
+    return float(every) if isinstance(every, (int, float)) else None
 
 
 def _meta(frame: Frame) -> dict:

@@ -39,6 +39,8 @@ def _caption(run_dir: Path) -> str:
     parts = [f"{meta.get('task', '?')}/{meta.get('agent', '?')} seed {meta.get('seed', '?')}"]
     if ret is not None:
         parts.append(f"return {ret:.3f}" + (f" (gap {gap:.1f} %)" if gap is not None else ""))
+    if meta.get("reached_goal") is False:  # its return is no distance to the optimum
+        parts.append("goal not reached")
     return ", ".join(parts)
 
 

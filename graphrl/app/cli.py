@@ -194,29 +194,29 @@ def _mistyped_key(err: BaseException, config_name: str, overrides: list[str],
 
 def _check_run_dir(full, overwrite: bool, runs: bool) -> None:
     """A single run's directory: one that can be made, and (`runs`: a training run) that
-    holds no run the command would destroy. A time-stamped directory (the default) is new
-    by construction."""
+    holds nothing the command would destroy; with --overwrite, what is there is cleared."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.core.utils import setup_globals
-    from omegaconf import OmegaConf
 
-    from graphrl.app.main import blocking_run
+    from graphrl.app.main import blocking_run, clear_run
 
-    raw = str(OmegaConf.to_container(full.hydra.run, resolve=False)["dir"])
     setup_globals()
     try:
         HydraConfig.instance().set_config(full)
         run_dir = str(full.hydra.run.dir)
     finally:
         HydraConfig.instance().cfg = None
-    if runs and "${now:" not in raw and not overwrite:
-        blocking = blocking_run(Path(run_dir), _task_cfg(full), resumes_completed=False)
-        if blocking:
-            fail(f"hydra.run.dir: {blocking}; nothing was overwritten: choose another "
-                 "hydra.run.dir, or add --overwrite to replace it")
     unwritable = mistakes.unwritable_dir("hydra.run.dir", run_dir)
     if unwritable:
         fail(unwritable)
+    if not runs:
+        return
+    blocking = blocking_run(Path(run_dir), _task_cfg(full), resumes_completed=False)
+    if blocking and not overwrite:
+        fail(f"hydra.run.dir: {blocking}; nothing was overwritten: choose another "
+             "hydra.run.dir, or add --overwrite to replace it")
+    if blocking:
+        clear_run(Path(run_dir))
 
 
 def _check(config_name: str, cfg, tasks: dict, label: str | None = None):
@@ -250,7 +250,7 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
     from omegaconf import OmegaConf, open_dict, read_write
 
     from graphrl.app.config import plain
-    from graphrl.app.main import blocking_run, run_completed
+    from graphrl.app.main import blocking_run, clear_run, run_completed
     from graphrl.app.run import optimal_return, task_spec
     from graphrl.params import ConfigError
     from graphrl.reachable import check_episode_time_oracle
@@ -295,11 +295,13 @@ def _check_sweep(config_name: str, master, overrides: list[str], extra: list[str
         jobs.append(job)
         if config_name != "train" or not prepare:
             continue
-        blocking = None if job.out is None or overwrite else blocking_run(
-            job.out, cfg, resumes_completed=True)
-        if blocking:
+        blocking = None if job.out is None else blocking_run(job.out, cfg,
+                                                             resumes_completed=True)
+        if blocking and not overwrite:
             fail(f"{job.name}: {blocking}; nothing was overwritten: choose another "
                  "hydra.sweep.dir, or add --overwrite to replace it")
+        if blocking:
+            clear_run(job.out)
         if job.out is not None and run_completed(job.out, cfg):
             done += 1
             job.completed = True
@@ -550,7 +552,17 @@ def report_jobs(jobs: list[Job]) -> None:
 
 
 def _with_pin(args: list[str], checked) -> list[str]:
-    return [*args, checked[1]] if checked and checked[1] else list(args)
+    """The arguments with the pinned sweep dir among the overrides: Hydra's parser takes
+    overrides only before its first flag that follows them (`... --config-dir DIR`)."""
+    if not (checked and checked[1]):
+        return list(args)
+    flag = None
+    for i, a in enumerate(args):
+        if flag is None and not a.startswith("-"):
+            return [*args[:i], checked[1], *args[i:]]  # before the first override
+        flag = a if a in _VALUE_FLAGS and flag is None else None
+    at = next(i for i, a in enumerate(args) if a in ("-m", "--multirun")) + 1
+    return [*args[:at], checked[1], *args[at:]]
 
 
 @app.command(context_settings=PASS_THROUGH)
@@ -668,21 +680,30 @@ def _collect(paths: list[Path], include_unfinished: bool):
     return runs
 
 
+# what `graphrl plot --name NAME` writes (besides one NAME_graph_RUN / NAME_final_RUN per
+# run when several runs are given)
+PLOT_FILES = ("_runs.parquet", "_summary.md", "_summary.parquet", ".png", ".pdf", "_gap.png",
+              "_gap.pdf", "_graph.png", "_graph.pdf", "_final.png", "_final.pdf")
+
+
 def _run_figures(draw, runs: list[Path], out: Path, stem: str, title: str | None,
                  include_unfinished: bool) -> list[Path]:
     """`draw(task, run, out, stem, title)` for each run: one file per run when several are
-    given (they would overwrite one another), named after the run."""
+    given (they would overwrite one another), named after the run (and its parent where
+    two runs share a name). A run that cannot be drawn is skipped with a warning."""
     from graphrl.app.main import build_run_task, load_run
     from graphrl.params import ConfigError
 
+    names = [p.name for p in runs]
     figures = []
     for p in runs:
+        label = p.name if names.count(p.name) == 1 else f"{p.parent.name}_{p.name}"
         try:
             cfg, meta = load_run(p, unfinished_ok=include_unfinished)
             figures += draw(build_run_task(cfg, label=meta["task"]), p, out,
-                            stem if len(runs) == 1 else f"{stem}_{p.name}", title)
+                            stem if len(runs) == 1 else f"{stem}_{label}", title)
         except ConfigError as err:
-            fail(str(err))
+            typer.echo(f"warning: no {stem.rpartition('_')[2]} figure of {p}: {err}", err=True)
     return figures
 
 
@@ -749,8 +770,7 @@ def plot(
     runs = _collect(paths, include_unfinished)
     if name is None:
         name = paths[0].resolve().name if len(paths) == 1 else "curves"
-    out = _claim_out(out, paths, "plot", [f"{name}_runs.parquet", f"{name}_summary.md",
-                                          f"{name}_summary.parquet", f"{name}.png"])
+    out = _claim_out(out, paths, "plot", [f"{name}{end}" for end in PLOT_FILES])
     write_table(collected_table(runs), out / f"{name}_runs.parquet")
     figures = write_figures(runs, out, name, title, statistic)
     plotted = set(runs.run_dir)

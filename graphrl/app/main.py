@@ -118,10 +118,20 @@ def check_config(cfg: DictConfig, task: Task | None = None) -> list[str]:
     check_schedules(params)
     if is_planner(params):  # a known-map planner needs the optional package ompl
         require_ompl(params.name)
-    config.budget(cfg)
+    budget = config.budget(cfg)
     config.oracle_config(cfg)
-    config.snapshot_config(cfg)
+    snapshots = config.snapshot_config(cfg)
+    if snapshots.every is not None and snapshots.every < MIN_PICTURE_EVERY:
+        raise ConfigError("snapshots.every", f"={snapshots.every:g} would keep "
+                                             f"{budget.max_training_time / snapshots.every:.0f} "
+                                             f"pictures of a {budget.max_training_time:g} s "
+                                             f"budget; allowed: >= {MIN_PICTURE_EVERY:g} s")
     return warnings
+
+
+# the shortest interval between pictures (each some 30 KB and a greedy rollout's time):
+# 900 pictures of the default 900 s budget at the most
+MIN_PICTURE_EVERY = 1.0
 
 
 # what a run's result does not depend on: left out of the fingerprint that decides whether
@@ -159,13 +169,12 @@ def blocking_run(run_dir: Path, cfg: DictConfig | dict, resumes_completed: bool)
     run_dir = Path(run_dir)
     path = run_dir / "run.json"
     if not path.is_file():
-        return None  # no run, or a run killed before it wrote anything final
+        return _foreign_files(run_dir, cfg)
     try:
         meta = read_json(path)
     except RunFileError:
         return None  # a run.json cut short: nothing finished is there to lose
-    same = "config" in meta and fingerprint(upgraded_config(meta["config"]), RESUME_IGNORES) \
-        == fingerprint(plain(cfg), RESUME_IGNORES)
+    same = "config" in meta and _same_config(meta["config"], cfg)
     status = run_status(meta)
     if status == COMPLETED and same:
         return None if resumes_completed else f"{run_dir} holds a completed run of this config"
@@ -173,6 +182,45 @@ def blocking_run(run_dir: Path, cfg: DictConfig | dict, resumes_completed: bool)
         return None
     what = "a completed run" if status == COMPLETED else f"an unfinished run ({status})"
     return f"{run_dir} holds {what} of another config"
+
+
+def _same_config(stored: Any, cfg: DictConfig | dict) -> bool:
+    return fingerprint(upgraded_config(stored), RESUME_IGNORES) == \
+        fingerprint(plain(cfg), RESUME_IGNORES)
+
+
+# what Hydra writes into a run directory as the run starts, before graphrl writes anything
+_HYDRA_FILES = {".hydra", "train.log"}
+
+
+def _foreign_files(run_dir: Path, cfg: DictConfig | dict) -> str | None:
+    """A directory without run.json: free if empty, or if only a run of this config that
+    was killed before its end left files there (its Hydra snapshot says which config)."""
+    if not run_dir.is_dir():
+        return None
+    found = sorted(p.name for p in run_dir.iterdir())
+    if not found:
+        return None
+    snapshot = run_dir / ".hydra" / "config.yaml"
+    if snapshot.is_file():
+        with contextlib.suppress(Exception):
+            if _same_config(OmegaConf.to_container(OmegaConf.load(snapshot)), cfg):
+                return None  # this config's run, killed before it wrote run.json
+    if set(found) <= _HYDRA_FILES and not snapshot.is_file():
+        return None
+    shown = ", ".join(found[:3]) + (", ..." if len(found) > 3 else "")
+    return f"{run_dir} holds files that are not a run of this config ({shown})"
+
+
+def clear_run(run_dir: Path) -> None:
+    """What a run left in run_dir, for `--overwrite`: its run.json, tables, snapshots,
+    figures, log and Hydra snapshot; other files stay."""
+    run_dir = Path(run_dir)
+    for p in [run_dir / "run.json", run_dir / "train.log", *run_dir.glob("*.parquet")]:
+        p.unlink(missing_ok=True)
+    for d in (".hydra", "snapshots", "figures"):
+        if (run_dir / d).is_dir():
+            shutil.rmtree(run_dir / d)
 
 
 @dataclass
@@ -316,10 +364,12 @@ def _write_interrupted(run: Learning, rows: list[dict], wall: float) -> Interrup
             if stem not in RUN_FILES:
                 write_table(table, run.out / f"{stem}.parquet")
     write_json(_meta(run, INTERRUPTED, rows, wall), run.out / "run.json")
+    written = (f"{len(rows)} evaluation{'s' if len(rows) != 1 else ''} written "
+               "(metrics.parquet; run.json status: interrupted)" if rows else
+               "no evaluation yet (run.json status: interrupted)")
     return Interrupted(
         f"interrupted: {run.out}: stopped at training time {run.agent.training_time:.1f} s "
-        f"of {run.budget.max_training_time:g} s; {len(rows)} evaluations written "
-        "(metrics.parquet; run.json status: interrupted)")
+        f"of {run.budget.max_training_time:g} s; {written}")
 
 
 def _write(run: Learning, result: RunResult, wall: float) -> TrainSummary:

@@ -5,7 +5,9 @@ directory that cannot be made."""
 from __future__ import annotations
 
 import difflib
+import os
 import re
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -37,12 +39,25 @@ def mistyped_key(err: BaseException, overrides: list[str], keys: list[str],
     if not m:
         return None
     key = m.group(1)
+    if key in keys:  # the key is there: what failed is a key inside the value given
+        causes, e = [], err
+        while e is not None and len(causes) < 4:  # Hydra names the inner key in a cause
+            causes.append(str(e))
+            e = e.__cause__ or e.__context__
+        inner = re.search(r"Key '(\w+)' not in", " ".join(causes))
+        children = sorted({k[len(key) + 1:].split(".")[0] for k in keys
+                           if k.startswith(key + ".")})
+        if not inner:
+            return None
+        return (f"{key}: {inner.group(1)!r} is not one of its keys"
+                + (f" ({', '.join(children)})" if children else ""))
     given = next((o for o in overrides if o.split("=", 1)[0].lstrip("+~") == key), key)
     parent, _, leaf = key.rpartition(".")
     if parent and any(k == parent for k in keys):  # a known node: its own keys only
         siblings = [k.rpartition(".")[2] for k in keys if k.rpartition(".")[0] == parent]
         near = [f"{parent}.{k}" for k in _nearest(leaf, siblings)]
-        allowed = f"; {parent} has: {', '.join(sorted(set(siblings)))}"
+        allowed = (f"; {parent} has: {', '.join(sorted(set(siblings)))}" if siblings else
+                   f"; {parent} takes no keys")
     else:
         top = [k for k in keys if "." not in k] + groups
         near = _nearest(key, top if not parent else keys)
@@ -89,9 +104,19 @@ def missing_config_dirs(search: list[str]) -> str | None:
 
 
 def unwritable_dir(key: str, directory: str) -> str | None:
-    """Make the run or sweep directory now (Hydra would, with a traceback if it cannot)."""
+    """Whether the run or sweep directory can be made (Hydra would fail with a traceback):
+    a directory made and removed again where the nearest existing ancestor is, so that
+    nothing is left behind (the directory itself may carry a time stamp Hydra resolves
+    anew)."""
+    path = Path(directory).absolute()
+    if path.is_dir():
+        probe_in = path
+    else:
+        probe_in = next((p for p in path.parents if p.exists()), Path("/"))
     try:
-        Path(directory).mkdir(parents=True, exist_ok=True)
+        if not probe_in.is_dir():
+            raise NotADirectoryError(20, "Not a directory")
+        os.rmdir(tempfile.mkdtemp(dir=probe_in, prefix=".graphrl-probe-"))
     except OSError as err:
         reason = err.strerror or type(err).__name__
         return (f"{key}={directory!r} cannot be created ({reason}): give a directory "

@@ -37,7 +37,11 @@ def _manifest(out: Path) -> dict[str, str]:
 
 
 def clash(out: Path, command: str, names: Iterable[str]) -> str | None:
-    """The one-line error if any of `names` in `out` was written by another command."""
+    """The one-line error if `out` is a run's own directory (its tables would be replaced)
+    or any of `names` in `out` was written by another command."""
+    if (out / "run.json").exists() or (out / "snapshot.json").exists():
+        return (f"--out {out} is a run's own directory: its tables would be overwritten; "
+                f"give another directory (the default is {out / FIGURES})")
     owners = _manifest(out)
     for name in names:
         owner = owners.get(name)
