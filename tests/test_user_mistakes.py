@@ -83,6 +83,19 @@ def test_a_mistyped_key_or_preset_gets_the_nearest_ones(override, hint, tmp_path
     assert "To append to your config use +" not in line
 
 
+@pytest.mark.parametrize("override, needle", [
+    ("seed=abc", "seed=abc: 'abc' is not an integer"),
+    ("task.penalty=abc", "task.penalty=abc: 'abc' is not a number"),
+    ("progress=maybe", "progress=maybe: 'maybe' is not true or false"),
+    ("~task.penalty", "task.penalty cannot be removed"),
+    ("task.start.5=1", "index 5 is past the end of task.start"),
+    ("task.puddles.5.radius=0.1", "index 5 is past the end of task.puddles"),
+])
+def test_a_bad_value_names_what_is_allowed(override, needle, tmp_path):
+    line = one_error(train(override, *fast(tmp_path)), needle)
+    assert "Error merging override" not in line
+
+
 def test_a_preset_with_only_the_changed_keys_says_how_to_start_it(tmp_path):
     (tmp_path / "conf" / "task").mkdir(parents=True)
     (tmp_path / "conf" / "task" / "partial.yaml").write_text("penalty: 100\n")

@@ -163,7 +163,8 @@ def precheck(config_name: str, args: list[str],
         fail(str(err))
     except Exception as err:  # Hydra/OmegaConf composition errors: one line, exit 2
         fail(config.uncomposed_addition(config_name, overrides) or mistakes.mistyped_option(err)
-             or _mistyped_key(err, config_name, overrides, extra) or _one_line(err))
+             or _mistyped_key(err, config_name, overrides, extra)
+             or mistakes.bad_override(err) or _one_line(err))
     return None
 
 

@@ -15,6 +15,15 @@ _NO_KEY = re.compile(r"Could not override '([^']+)'")
 _NO_OPTION = re.compile(r"Could not find '([^']+)/([^'/]+)'")
 
 
+def _chain(err: BaseException) -> str:
+    """The error's text and its causes' (Hydra names the inner key or value in a cause)."""
+    causes, e = [], err
+    while e is not None and len(causes) < 4:
+        causes.append(str(e))
+        e = e.__cause__ or e.__context__
+    return " ".join(causes)
+
+
 def _nearest(word: str, candidates: list[str], n: int = 3) -> list[str]:
     return difflib.get_close_matches(word, sorted(set(candidates)), n=n, cutoff=0.6)
 
@@ -40,11 +49,7 @@ def mistyped_key(err: BaseException, overrides: list[str], keys: list[str],
         return None
     key = m.group(1)
     if key in keys:  # the key is there: what failed is a key inside the value given
-        causes, e = [], err
-        while e is not None and len(causes) < 4:  # Hydra names the inner key in a cause
-            causes.append(str(e))
-            e = e.__cause__ or e.__context__
-        inner = re.search(r"Key '(\w+)' not in", " ".join(causes))
+        inner = re.search(r"Key '(\w+)' not in", _chain(err))
         children = sorted({k[len(key) + 1:].split(".")[0] for k in keys
                            if k.startswith(key + ".")})
         if not inner:
@@ -65,6 +70,40 @@ def mistyped_key(err: BaseException, overrides: list[str], keys: list[str],
             if not parent else ""
     hint = f": did you mean {' or '.join(near)}?" if near else allowed
     return f"{given}: {key} is not a key of the config{hint}"
+
+
+_MERGE = re.compile(r"Error merging override (\S+)")
+_NOT_CONVERTED = re.compile(r"Value '(.*?)' of type '\w+' could not be converted to (\w+)")
+_NOT_BOOL = re.compile(r"Value '(.*?)' is not a valid bool")
+
+
+def bad_override(err: BaseException) -> str | None:
+    """OmegaConf's "Error merging override ..." as what is wrong with the value and what is
+    allowed: a value of the wrong type, a key that cannot be deleted, an index past a list."""
+    text = " ".join(_chain(err).split())
+    m = _MERGE.search(text)
+    if not m:
+        return None
+    given = m.group(1)
+    key = given.split("=", 1)[0].lstrip("+~")
+    converted = _NOT_CONVERTED.search(text)
+    if converted:
+        kind = {"Integer": "an integer", "Float": "a number", "Boolean": "true or false"}.get(
+            converted.group(2), converted.group(2).lower())
+        return f"{given}: {converted.group(1)!r} is not {kind}; allowed: {kind}"
+    not_bool = _NOT_BOOL.search(text)
+    if not_bool:
+        return f"{given}: {not_bool.group(1)!r} is not true or false; allowed: true, false"
+    if "does not support deletion" in text:
+        return (f"{given}: {key} cannot be removed, every key of the schema has a value; "
+                f"set it instead ({key}=...)")
+    if "list index out of range" in text or "is not a subclass of" in text:
+        parts = key.split(".")
+        at = max((i for i, part in enumerate(parts) if part.isdigit()), default=len(parts) - 1)
+        parent = ".".join(parts[:at])
+        return (f"{given}: index {parts[at]} is past the end of {parent}; give the whole "
+                f"list instead ({parent}=[...])")
+    return None
 
 
 def mistyped_option(err: BaseException) -> str | None:
